@@ -1,0 +1,1 @@
+"""Locator node: free-vibration windows, modal tracking against a baseline, scour alerts."""

@@ -1,0 +1,1 @@
+"""Vehicle–bridge–soil interaction model and the node that streams its sensor signals."""

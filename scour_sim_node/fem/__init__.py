@@ -1,0 +1,1 @@
+"""Finite-element model of the bridge on Winkler springs: elements, assembly, scour, modes."""

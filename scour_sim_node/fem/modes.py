@@ -1,0 +1,137 @@
+"""Generalized eigen solution, shape-based mode labels M1…M6, and Rayleigh damping (Eq. 3–4).
+
+Modes are labelled by where their kinetic energy sits, not by sort order: with RHS scour the
+RHS-abutment mode M5 drops below the LHS-abutment mode M4, and sort order would swap them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+from numpy.typing import NDArray
+
+from scour_sim_node.fem.bridge import UX, BridgeModel
+
+CATEGORIES: tuple[str, ...] = (
+    "deck_horizontal",
+    "deck_vertical",
+    "lhs_abutment",
+    "pier",
+    "rhs_abutment",
+)
+"""Where a mode's kinetic energy can be dominated: deck sway, deck bending, or one support."""
+
+MODE_RULES: dict[str, tuple[str, int]] = {
+    "M1": ("deck_horizontal", 0),
+    "M2": ("deck_vertical", 0),
+    "M3": ("deck_vertical", 1),
+    "M4": ("lhs_abutment", 0),
+    "M5": ("rhs_abutment", 0),
+    "M6": ("pier", 0),
+}
+"""Paper label → (dominant category, rank among modes of that category, 0 = lowest)."""
+
+_GROUP_CATEGORY = {"lhs": "lhs_abutment", "pier": "pier", "rhs": "rhs_abutment"}
+
+
+@dataclass(frozen=True)
+class Modes:
+    """Lowest eigenpairs of K φ = ω² M φ, mass-normalised (φᵀMφ = 1)."""
+
+    frequencies_hz: NDArray[np.float64]
+    shapes: NDArray[np.float64]
+    """Active DOFs × modes."""
+    energy_share: NDArray[np.float64]
+    """Modes × CATEGORIES: fraction of modal kinetic energy in each category (rows sum to 1)."""
+
+    @property
+    def omegas(self) -> NDArray[np.float64]:
+        return 2.0 * math.pi * self.frequencies_hz
+
+    def dominant(self, k: int) -> str:
+        return CATEGORIES[int(np.argmax(self.energy_share[k]))]
+
+
+def solve_modes(model: BridgeModel, n_modes: int = 30) -> Modes:
+    """Lowest ``n_modes`` undamped modes (dense LAPACK: the reduced model has < 700 DOFs)."""
+    n_modes = min(n_modes, model.dof_active)
+    K, M = model.K.toarray(), model.M.toarray()
+    w2, phi = scipy.linalg.eigh(K, M, subset_by_index=[0, n_modes - 1], driver="gvx")
+    if w2[0] <= 0:
+        raise ValueError(f"the model is unstable or a mechanism: lowest eigenvalue {w2[0]:.3g}")
+    share = energy_shares(model, phi)
+    return Modes(np.sqrt(w2) / (2.0 * math.pi), phi, share)
+
+
+def energy_shares(model: BridgeModel, phi: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Kinetic-energy fraction per category: e = φ ⊙ (Mφ) summed over each category's DOFs."""
+    e = phi * (model.M @ phi)
+    group, offset = model.dof_group, model.dof_offset
+    masks = {
+        "deck_horizontal": (group == "deck") & (offset == UX),
+        "deck_vertical": (group == "deck") & (offset != UX),
+        **{cat: group == g for g, cat in _GROUP_CATEGORY.items()},
+    }
+    share = np.stack([e[masks[c]].sum(axis=0) for c in CATEGORIES], axis=1)
+    return share / share.sum(axis=1, keepdims=True)
+
+
+def label_modes(modes: Modes) -> dict[str, int]:
+    """Paper label → index into ``modes`` by the dominant-energy rule of MODE_RULES."""
+    dominant = [modes.dominant(k) for k in range(len(modes.frequencies_hz))]
+    labels: dict[str, int] = {}
+    for label, (category, rank) in MODE_RULES.items():
+        hits = [k for k, d in enumerate(dominant) if d == category]
+        if len(hits) <= rank:
+            raise ValueError(
+                f"{label}: fewer than {rank + 1} {category} modes among the lowest "
+                f"{len(dominant)}; solve for more modes"
+            )
+        labels[label] = hits[rank]
+    return labels
+
+
+def rayleigh_coefficients(omega1: float, omega2: float, zeta: float) -> tuple[float, float]:
+    """α (1/s) and β (s) of C = αM + βK giving ζ at ω1 and ω2 (Eq. 3)."""
+    alpha = 2.0 * zeta * omega1 * omega2 / (omega1 + omega2)
+    beta = 2.0 * zeta / (omega1 + omega2)
+    return alpha, beta
+
+
+def rayleigh_damping_ratio(
+    omega: NDArray[np.float64] | float, alpha: float, beta: float
+) -> NDArray[np.float64]:
+    """ζ(ω) = α/(2ω) + βω/2 for Rayleigh damping."""
+    w = np.asarray(omega, dtype=float)
+    return alpha / (2.0 * w) + beta * w / 2.0
+
+
+@dataclass(frozen=True)
+class ModalSummary:
+    """The six paper modes of one scour state, ready for tables, JSON and plots."""
+
+    dof_total: int
+    dof_active: int
+    frequencies_hz: dict[str, float]
+    dominant: dict[str, str]
+    index: dict[str, int]
+    rayleigh_alpha: float
+    rayleigh_beta: float
+
+
+def summarise(model: BridgeModel, modes: Modes | None = None) -> ModalSummary:
+    modes = modes or solve_modes(model)
+    labels = label_modes(modes)
+    alpha, beta = rayleigh_coefficients(modes.omegas[0], modes.omegas[1], model.config.damping_ratio)
+    return ModalSummary(
+        dof_total=model.dof_total,
+        dof_active=model.dof_active,
+        frequencies_hz={m: float(modes.frequencies_hz[k]) for m, k in labels.items()},
+        dominant={m: modes.dominant(k) for m, k in labels.items()},
+        index=labels,
+        rayleigh_alpha=alpha,
+        rayleigh_beta=beta,
+    )

@@ -1,0 +1,1 @@
+"""Per-sensor nodes: measurement noise at a set SNR and vehicle-departure detection."""

@@ -1,0 +1,6 @@
+import os
+
+# DDS never leaves this host, even if a test starts a ROS process (DEVELOPERS.md network rule).
+os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+os.environ.setdefault("ROS_DOMAIN_ID", "91")
+os.environ.setdefault("MPLBACKEND", "Agg")

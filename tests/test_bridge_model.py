@@ -1,0 +1,170 @@
+"""The bridge–soil model against the paper's Table 4, §4.2 and the SPEC §1 DOF counts."""
+
+import math
+import time
+
+import numpy as np
+import pytest
+
+from scour_sim_node.config import BridgeConfig, ConfigError, ScourState
+from scour_sim_node.fem.bridge import UX, UY, assemble, build_mesh
+from scour_sim_node.fem.modes import rayleigh_damping_ratio, solve_modes, summarise
+from scour_sim_node.fem.soil import lateral_stiffness, vertical_stiffness
+
+# Paper Table 4 (Hz), transcribed independently of scour_sim_node.paper.
+TABLE4 = {
+    "zero": ((0, 0, 0), (1.43, 5.611, 7.727, 12.105, 12.564, 15.974)),
+    "A": ((5, 0, 0), (1.374, 5.6, 7.652, 8.34, 12.562, 15.971)),
+    "B": ((0, 5, 0), (1.135, 5.46, 7.716, 12.105, 12.563, 13.68)),
+    "C": ((0, 0, 5), (1.369, 5.599, 7.67, 12.108, 8.6634, 15.971)),
+    "D": ((5, 5, 5), (0.989, 5.434, 7.589, 8.335, 8.6624, 13.678)),
+}
+CFG = BridgeConfig()
+
+
+@pytest.fixture(scope="module")
+def summaries():
+    return {case: summarise(assemble(CFG, ScourState(*depths))) for case, (depths, _) in TABLE4.items()}
+
+
+@pytest.mark.parametrize(
+    "case,mode,expected",
+    [(c, f"M{i + 1}", f) for c, (_, fs) in TABLE4.items() for i, f in enumerate(fs)],
+)
+def test_table4_within_0p1_percent(summaries, case, mode, expected):
+    assert summaries[case].frequencies_hz[mode] == pytest.approx(expected, rel=1e-3)
+
+
+@pytest.mark.parametrize(
+    "depths,total", [((0, 0, 0), 861), ((5, 0, 0), 841), ((0, 5, 0), 841), ((0, 0, 5), 841), ((5, 5, 5), 801)]
+)
+def test_dof_counts(depths, total):
+    model = assemble(CFG, ScourState(*depths))
+    assert model.dof_total == total
+    # 227 frame nodes × 3, less the three pile-toe vertical restraints.
+    assert model.dof_active == 227 * 3 - 3
+    assert len(model.springs) == (total - 681)
+
+
+def test_one_metre_pier_scour_m1():
+    s = summarise(assemble(CFG, ScourState(pier=1.0)))
+    assert s.frequencies_hz["M1"] == pytest.approx(1.3982, abs=5e-4)
+
+
+def test_case_c_labels_by_shape_not_sort_order(summaries):
+    c = summaries["C"]
+    assert c.frequencies_hz["M5"] == pytest.approx(8.66, abs=0.01)
+    assert c.frequencies_hz["M4"] == pytest.approx(12.11, abs=0.01)
+    assert c.index["M5"] < c.index["M4"]
+    assert c.dominant["M5"] == "rhs_abutment" and c.dominant["M4"] == "lhs_abutment"
+
+
+def test_labels_are_the_dominant_groups(summaries):
+    expected = {
+        "M1": "deck_horizontal",
+        "M2": "deck_vertical",
+        "M3": "deck_vertical",
+        "M4": "lhs_abutment",
+        "M5": "rhs_abutment",
+        "M6": "pier",
+    }
+    for s in summaries.values():
+        assert s.dominant == expected
+
+
+def test_rayleigh_coefficients_and_damping(summaries):
+    s = summaries["zero"]
+    assert s.rayleigh_alpha == pytest.approx(0.2864, rel=2e-3)
+    assert s.rayleigh_beta == pytest.approx(9.04e-4, rel=2e-3)
+    w = 2 * math.pi * np.array([s.frequencies_hz[m] for m in ("M1", "M2", "M4", "M5", "M6")])
+    zeta = rayleigh_damping_ratio(w, s.rayleigh_alpha, s.rayleigh_beta)
+    np.testing.assert_allclose(zeta[:2], 0.02, rtol=1e-9)
+    # SPEC §4: ζ ≈ 3.6 % at M4, 3.8 % at M5, 4.7 % at M6.
+    np.testing.assert_allclose(zeta[2:], [0.036, 0.038, 0.047], atol=1.5e-3)
+
+
+def test_spring_stiffness_from_soil_parameters():
+    z = np.array([0.5, 5.0, 15.0])
+    np.testing.assert_allclose(lateral_stiffness(CFG.soil, z, 0.5), 16_667e3 * z * 0.5)
+    # SPEC §1: K_v = t_max/0.00254 · 6π·Δz ≈ 15 572·z kN/m.
+    np.testing.assert_allclose(vertical_stiffness(CFG.soil, z, 0.5), 15_572e3 * z, rtol=1e-4)
+
+
+def test_springs_on_pile_nodes_and_scour_removes_top_pairs():
+    mesh = build_mesh(CFG)
+    assert mesh.n_nodes == 227
+    model = assemble(CFG, ScourState(pier=2.0))
+    pier = [s for s in model.springs if s.support == "pier"]
+    assert len(pier) == 2 * (30 - 4)
+    assert min(s.depth_m for s in pier) == pytest.approx(2.5)
+    # Remaining springs keep k·z of the original ground (not re-based to the scoured bed).
+    top = next(s for s in pier if s.direction == UX and s.depth_m == pytest.approx(2.5))
+    assert top.stiffness == pytest.approx(16_667e3 * 2.5 * 0.5)
+    assert {s.direction for s in pier} == {UX, UY}
+
+
+def test_mass_matrix_total_mass():
+    model = assemble(CFG)
+    ux = np.zeros(model.dof_active)
+    ux[model.dof_offset == UX] = 1.0
+    s = CFG.sections
+    expected = (
+        50 * s.deck.rho_A
+        + 6 * (s.lhs_abutment.rho_A + s.pier.rho_A + s.rhs_abutment.rho_A)
+        + 15 * (2 * s.abutment_pile.rho_A + s.pier_pile.rho_A)
+    )
+    assert ux @ (model.M @ ux) == pytest.approx(expected, rel=1e-12)
+    # K symmetric positive definite (no mechanism) and M symmetric.
+    assert abs(model.K - model.K.T).max() <= 1e-9 * abs(model.K).max()
+    assert abs(model.M - model.M.T).max() <= 1e-12 * abs(model.M).max()
+
+
+@pytest.mark.parametrize(
+    "scour,message",
+    [
+        (ScourState(pier=0.3), "whole number of spring spacings"),
+        (ScourState(lhs=15.0), "pile toe"),
+        (ScourState(rhs=22.5), "pile toe"),
+    ],
+)
+def test_bad_scour_depth_is_a_clear_error(scour, message):
+    with pytest.raises(ConfigError, match=message):
+        assemble(CFG, scour)
+
+
+def test_negative_scour_is_rejected():
+    with pytest.raises(ConfigError, match="cannot be negative"):
+        ScourState(pier=-0.5)
+
+
+def test_eigen_solve_is_quick_enough_for_interactive_use():
+    # Not a benchmark (see make bench): a loose guard against an accidental O(n³)-per-mode regression.
+    model = assemble(CFG)
+    t0 = time.perf_counter()
+    modes = solve_modes(model)
+    assert time.perf_counter() - t0 < 5.0
+    assert len(modes.frequencies_hz) == 30 and np.all(np.diff(modes.frequencies_hz) >= 0)
+
+
+def test_mode_ordinates_at_the_sensor_anti_nodes():
+    """SPEC §2: normalised mode ordinates at the default sensor positions."""
+    model = assemble(CFG)
+    modes = solve_modes(model)
+    s = summarise(model, modes)
+    mesh = model.mesh
+    sensors = {
+        "S1": model.dof(mesh.node_at(0.0, 0.5), UX),
+        "S2": model.dof(mesh.node_at(25.0, 6.0), UX),
+        "S3": model.dof(mesh.node_at(50.0, 0.5), UX),
+        "S4": model.dof(mesh.node_at(25.0, 0.0), UX),
+    }
+    ux = model.dof_offset == UX
+
+    def ordinate(mode, sensor):
+        phi = modes.shapes[:, s.index[mode]]
+        return abs(phi[sensors[sensor]]) / np.abs(phi[ux]).max()
+
+    assert 0.97 <= ordinate("M4", "S1") <= 1.0
+    assert ordinate("M1", "S2") == pytest.approx(1.0, abs=0.02)
+    assert 0.97 <= ordinate("M5", "S3") <= 1.0
+    assert ordinate("M6", "S4") == pytest.approx(0.77, abs=0.03)
