@@ -274,3 +274,168 @@ def _build(default: T, data: Any, where: str) -> T:
         return dataclasses.replace(default, **overrides)  # type: ignore[type-var]
     except ConfigError as exc:
         raise ConfigError(f"{where}.{exc}" if where else str(exc)) from None
+
+
+# --------------------------------------------------------------------------------------------
+# Vehicle, road, sensors and time integration (SPEC §2–3)
+
+
+@dataclass(frozen=True)
+class VehicleConfig:
+    """Sprung two-axle truck of the paper's Table 2 (4 DOF: bounce, pitch, two axle hops)."""
+
+    body_mass_kg: float = 13_300.0
+    pitch_inertia_kgm2: float = 41_008.0
+    front_axle_mass_kg: float = 700.0
+    rear_axle_mass_kg: float = 1_100.0
+    front_to_cg_m: float = 3.66
+    """Distance from the body centre of mass forward to the front axle, S1."""
+    rear_to_cg_m: float = 1.84
+    """Distance from the body centre of mass back to the rear axle, S2."""
+    front_suspension_N_per_m: float = 400e3
+    rear_suspension_N_per_m: float = 1000e3
+    front_damping_Ns_per_m: float = 10e3
+    rear_damping_Ns_per_m: float = 10e3
+    front_tyre_N_per_m: float = 1750e3
+    rear_tyre_N_per_m: float = 3500e3
+
+    def __post_init__(self) -> None:
+        _positive(self, *(f.name for f in fields(self)))
+
+    @property
+    def wheelbase_m(self) -> float:
+        return self.front_to_cg_m + self.rear_to_cg_m
+
+    def scaled(self, mass_factor: float) -> VehicleConfig:
+        """The same truck with every mass and inertia times ``mass_factor`` (a loaded / light truck)."""
+        if not (math.isfinite(mass_factor) and mass_factor > 0):
+            raise ConfigError(f"mass_factor = {mass_factor}: must be positive")
+        return dataclasses.replace(
+            self,
+            body_mass_kg=self.body_mass_kg * mass_factor,
+            pitch_inertia_kgm2=self.pitch_inertia_kgm2 * mass_factor,
+            front_axle_mass_kg=self.front_axle_mass_kg * mass_factor,
+            rear_axle_mass_kg=self.rear_axle_mass_kg * mass_factor,
+        )
+
+
+ROAD_CLASSES: tuple[str, ...] = ("A", "B", "C", "D", "E")
+
+
+@dataclass(frozen=True)
+class RoadConfig:
+    """ISO 8608 random road profile parameters."""
+
+    gd_n0_class_a: float = 16e-6
+    """Displacement PSD Gd(n0) of class A, m³ (geometric mean of the class); ×4 per class up."""
+    n0_cycles_per_m: float = 0.1
+    waviness: float = 2.0
+    sample_spacing_m: float = 0.05
+    """Spacing of the generated profile; it resolves wavelengths down to 2× this."""
+    n_min_cycles_per_m: float = 0.01
+    """Longest wavelength kept, as a spatial frequency (ISO 8608 range starts at 0.011)."""
+
+    def __post_init__(self) -> None:
+        _positive(self, "gd_n0_class_a", "n0_cycles_per_m", "waviness", "sample_spacing_m", "n_min_cycles_per_m")
+
+    def gd_n0(self, road_class: str) -> float:
+        """Gd(n0) of an ISO class, m³; 'smooth' is a perfectly flat road."""
+        if road_class == "smooth":
+            return 0.0
+        if road_class not in ROAD_CLASSES:
+            raise ConfigError(f"road class {road_class!r}: choose one of {', '.join(ROAD_CLASSES)} or smooth")
+        return self.gd_n0_class_a * 4.0 ** ROAD_CLASSES.index(road_class)
+
+
+@dataclass(frozen=True)
+class SensorSpec:
+    """A horizontal (longitudinal) accelerometer on a support column (or at deck level on it)."""
+
+    name: str
+    support: str
+    height_m: float
+    """Height above the pile head (ground), m; the column height puts it at deck level."""
+
+    def __post_init__(self) -> None:
+        if self.support not in SUPPORTS:
+            raise ConfigError(f"sensor {self.name}: support {self.support!r} is not one of {SUPPORTS}")
+
+
+DEFAULT_SENSORS: tuple[SensorSpec, ...] = (
+    SensorSpec("S1", "lhs", 0.5),
+    SensorSpec("S2", "pier", 6.0),
+    SensorSpec("S3", "rhs", 0.5),
+    SensorSpec("S4", "pier", 0.0),
+)
+"""SPEC §2: the anti-nodes of M4 (S1), M1 (S2), M5 (S3) and M6 (S4)."""
+
+INTEGRATORS: tuple[str, ...] = ("wilson", "newmark")
+
+
+@dataclass(frozen=True)
+class SimulationConfig:
+    """Time integration and vehicle–bridge coupling settings for a pass."""
+
+    dt: float = 0.001
+    """Integration step, s; the sensors sample at 1/dt."""
+    theta: float = 1.4
+    """Wilson-θ parameter (≥ 1.37 for unconditional stability)."""
+    integrator: str = "wilson"
+    """'wilson' (Wilson-θ) or 'newmark' (average acceleration, the cross-check)."""
+    approach_m: float = 100.0
+    """The front axle starts this far before the bridge."""
+    free_vibration_s: float = 32.0
+    """Free vibration simulated after the rear axle leaves the deck, s."""
+    vbi_tolerance: float = 0.01
+    """Converged when the largest change of deck displacement is below this share of the largest."""
+    vbi_max_iterations: int = 50
+    sensors: tuple[SensorSpec, ...] = DEFAULT_SENSORS
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.dt) and 1e-5 <= self.dt <= 0.02):
+            raise ConfigError(f"dt = {self.dt}: must be between 1e-5 and 0.02 s")
+        if self.integrator not in INTEGRATORS:
+            raise ConfigError(f"integrator = {self.integrator!r}: choose one of {', '.join(INTEGRATORS)}")
+        if self.integrator == "wilson" and not 1.37 <= self.theta <= 2.0:
+            raise ConfigError(f"theta = {self.theta}: Wilson-θ needs 1.37 ≤ θ ≤ 2 to be stable")
+        if not (math.isfinite(self.approach_m) and self.approach_m >= 0):
+            raise ConfigError(f"approach_m = {self.approach_m}: must be ≥ 0")
+        if not (math.isfinite(self.free_vibration_s) and self.free_vibration_s >= 0):
+            raise ConfigError(f"free_vibration_s = {self.free_vibration_s}: must be ≥ 0")
+        if not 0 < self.vbi_tolerance < 1:
+            raise ConfigError(f"vbi_tolerance = {self.vbi_tolerance}: must be between 0 and 1")
+        if self.vbi_max_iterations < 1:
+            raise ConfigError(f"vbi_max_iterations = {self.vbi_max_iterations}: must be ≥ 1")
+        names = [s.name for s in self.sensors]
+        if len(set(names)) != len(names) or not names:
+            raise ConfigError(f"sensors {names}: need at least one, with unique names")
+
+
+@dataclass(frozen=True)
+class PassSpec:
+    """One vehicle crossing: its speed, road, seed and the scour state in force."""
+
+    speed_kmh: float = 30.0
+    road_class: str = "A"
+    seed: int = 0
+    scour: ScourState = field(default_factory=ScourState)
+    mass_factor: float = 1.0
+    """Every truck mass and inertia times this (truck loading)."""
+
+    def __post_init__(self) -> None:
+        if isinstance(self.speed_kmh, bool) or not isinstance(self.speed_kmh, (int, float)):
+            raise ConfigError(f"speed_kmh = {self.speed_kmh!r}: must be a number")
+        if not (math.isfinite(self.speed_kmh) and 1.0 <= self.speed_kmh <= 200.0):
+            raise ConfigError(f"speed_kmh = {self.speed_kmh}: must be between 1 and 200 km/h")
+        if self.road_class != "smooth" and self.road_class not in ROAD_CLASSES:
+            raise ConfigError(
+                f"road_class = {self.road_class!r}: choose one of {', '.join(ROAD_CLASSES)} or smooth"
+            )
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise ConfigError(f"seed = {self.seed!r}: must be a non-negative integer")
+        if not (math.isfinite(self.mass_factor) and 0.1 <= self.mass_factor <= 10):
+            raise ConfigError(f"mass_factor = {self.mass_factor}: must be between 0.1 and 10")
+
+    @property
+    def speed_m_per_s(self) -> float:
+        return self.speed_kmh / 3.6
