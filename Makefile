@@ -32,5 +32,9 @@ demo: install
 	$(VENV)/bin/scourwatch modes
 	$(VENV)/bin/scourwatch modes --plot out/plots
 
+bench: install
+	$(PY) -m pip install --quiet -e '.[bench]'
+	$(PY) bench/run.py --out bench/results.json
+
 clean:
 	rm -rf $(VENV) out build *.egg-info .pytest_cache .mypy_cache .ruff_cache

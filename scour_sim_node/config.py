@@ -336,7 +336,9 @@ class RoadConfig:
     """Longest wavelength kept, as a spatial frequency (ISO 8608 range starts at 0.011)."""
 
     def __post_init__(self) -> None:
-        _positive(self, "gd_n0_class_a", "n0_cycles_per_m", "waviness", "sample_spacing_m", "n_min_cycles_per_m")
+        _positive(
+            self, "gd_n0_class_a", "n0_cycles_per_m", "waviness", "sample_spacing_m", "n_min_cycles_per_m"
+        )
 
     def gd_n0(self, road_class: str) -> float:
         """Gd(n0) of an ISO class, m³; 'smooth' is a perfectly flat road."""

@@ -59,7 +59,15 @@ MatVec = Callable[[Array], Array]
 
 
 def _step(
-    scheme: Scheme, solve: MatVec, mul_m: MatVec, mul_c: MatVec, u: Array, v: Array, a: Array, f0: Array, f1: Array
+    scheme: Scheme,
+    solve: MatVec,
+    mul_m: MatVec,
+    mul_c: MatVec,
+    u: Array,
+    v: Array,
+    a: Array,
+    f0: Array,
+    f1: Array,
 ) -> tuple[Array, Array, Array]:
     """One step of the scheme; ``solve`` applies K̂⁻¹, ``mul_m``/``mul_c`` apply M and C."""
     dt = scheme.dt

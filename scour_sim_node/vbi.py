@@ -198,13 +198,17 @@ class Pass:
             "rear_leaves_s": (self.sim.approach_m + L + wb) / v,
         }
         self.departure_time = self.times["rear_leaves_s"]
-        self.n_samples = int(math.ceil((self.departure_time + self.sim.free_vibration_s) / self.sim.dt)) + 1
+        self.n_samples = math.ceil((self.departure_time + self.sim.free_vibration_s) / self.sim.dt) + 1
         rng = np.random.default_rng(spec.seed)
         self.road: RoadProfile = generate_profile(
             spec.road_class, self.x_front0 - wb - 1.0, L + wb + v * self.sim.free_vibration_s + 1.0, rng
         )
-        stepper = DirectStepper(self.vehicle.M, self.vehicle.C, self.vehicle.K, Scheme.make(
-            self.sim.integrator, self.sim.dt, self.sim.theta))
+        stepper = DirectStepper(
+            self.vehicle.M,
+            self.vehicle.C,
+            self.vehicle.K,
+            Scheme.make(self.sim.integrator, self.sim.dt, self.sim.theta),
+        )
         self._Av, self._B0v, self._B1v = (np.ascontiguousarray(x) for x in stepper.operator())
 
     @property
@@ -326,6 +330,37 @@ def simulate_pass(spec: PassSpec, **kwargs: Any) -> PassResult:
     return Pass(spec, **kwargs).run()
 
 
+def free_vibration(
+    dyn: BridgeDynamics, q0: Array, n_steps: int, dt: float, qd0: Array | None = None
+) -> tuple[Array, Array]:
+    """Free decay of the bridge from modal displacement q0 (and velocity qd0), no vehicle.
+
+    Runs the same compiled kernel as a pass; returns sensor (accel, disp), each (n_steps + 1) × sensors.
+    """
+    n = dyn.omega.size
+    q = np.zeros((3, n))
+    q[0] = q0
+    if qd0 is not None:
+        q[1] = qd0
+    q[2] = -(dyn.omega**2) * q[0] - 2.0 * dyn.zeta * dyn.omega * q[1]
+    n_s = dyn.phi_sensor.shape[0]
+    acc, dsp = np.empty((n_steps, n_s)), np.empty((n_steps, n_s))
+    unused = np.empty((n_steps, 2))
+    it = np.empty(n_steps, dtype=np.int32)
+    zero12 = np.zeros((12, 12))
+    _run_steps(
+        0, n_steps, dt, -1e12, 0.0, np.zeros(2), dyn.deck_length_m, dyn.element_m, 0.0, 1.0, np.zeros(2),
+        dyn.A, dyn.B0, dyn.B1, q, np.zeros(n), zero12, zero12[:, :4], zero12[:, :4], np.zeros(12),
+        np.zeros(4), np.zeros(2), np.zeros(2), np.zeros(2), dyn.phi_deck_uy, dyn.phi_deck_rz,
+        dyn.phi_sensor, dyn.d_uy, dyn.d_rz, 0.01, 1, ABS_TOL_M, np.array([1, 0]),
+        acc, dsp, unused, unused.copy(), unused.copy(), it,
+    )  # fmt: skip
+    first_acc = dyn.phi_sensor @ (
+        -(dyn.omega**2) * q0 - 2.0 * dyn.zeta * dyn.omega * (qd0 if qd0 is not None else 0.0)
+    )
+    return np.vstack([first_acc, acc]), np.vstack([dyn.phi_sensor @ q0, dsp])
+
+
 def _concat(blocks: list[PassBlock]) -> PassBlock:
     return PassBlock(
         blocks[0].start,
@@ -377,7 +412,7 @@ def _vehicle_step(Av, B0v, B1v, z, fv_prev, fv_new, zn):  # type: ignore[no-unty
 
 
 @numba.njit(cache=True)
-def _run_steps(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915 — one flat compiled kernel
+def _run_steps(  # type: ignore[no-untyped-def]
     step0, n_steps, dt, x_front0, speed, offsets, deck_len, h_el, road_x0, road_dx, road_h,
     A, B0, B1, q, f_prev, Av, B0v, B1v, z, fv_prev, contact, kt, w_static,
     phi_uy, phi_rz, phi_s, d_uy, d_rz, tol, max_it, atol, flags,
@@ -428,7 +463,12 @@ def _run_steps(  # type: ignore[no-untyped-def]  # noqa: PLR0913, PLR0915 — on
         if moving:
             for c in range(3):
                 for k in range(n):
-                    qn[c, k] = A[c, 0, k] * q[0, k] + A[c, 1, k] * q[1, k] + A[c, 2, k] * q[2, k] + B0[c, k] * f_prev[k]
+                    qn[c, k] = (
+                        A[c, 0, k] * q[0, k]
+                        + A[c, 1, k] * q[1, k]
+                        + A[c, 2, k] * q[2, k]
+                        + B0[c, k] * f_prev[k]
+                    )
         iters = 0
         if any_on:
             for i in range(2):

@@ -89,6 +89,64 @@ def cmd_modes(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_simulate(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from scour_sim_node.config import PassSpec, SimulationConfig
+    from scour_sim_node.fem.bridge import assemble
+    from scour_sim_node.fem.modes import summarise
+    from scour_sim_node.vbi import Pass, PassResult, _concat
+
+    config = _load_bridge_config(args.config)
+    scour = ScourState.parse(args.scour)
+    spec = PassSpec(
+        speed_kmh=args.speed, road_class=args.road, seed=args.seed, scour=scour, mass_factor=args.mass_factor
+    )
+    sim = SimulationConfig(dt=args.dt, integrator=args.integrator, free_vibration_s=args.free)
+    out = Path(args.out)
+    if out.suffix != ".npz":
+        raise UsageError(f"--out {out}: must end in .npz")
+    if not out.parent.exists():
+        raise UsageError(f"--out {out}: directory {out.parent} does not exist")
+    t0 = time.perf_counter()
+    p = Pass(spec, bridge=config, sim=sim)
+    blocks = []
+    with tqdm(total=p.n_samples, unit="sample", unit_scale=True, delay=1.0, file=sys.stderr,
+              desc="simulating", leave=False) as bar:  # fmt: skip
+        for b in p.blocks(block_size=4096):
+            blocks.append(b)
+            bar.update(len(b))
+    whole = _concat(blocks)
+    wall = time.perf_counter() - t0
+    r = PassResult(
+        whole.t, whole.accel, whole.disp, whole.axle_x, whole.contact_force, whole.deck_deflection,
+        whole.vbi_iterations, p.meta(whole.vbi_iterations),
+    )  # fmt: skip
+    r.save_npz(str(out))
+    m = r.meta
+    print(
+        f"pass: {spec.speed_kmh:g} km/h, road {spec.road_class}, seed {spec.seed}, scour "
+        + ", ".join(f"{k} {v:g} m" for k, v in scour.as_dict().items())
+    )
+    print(
+        f"  {m['n_samples']} samples at {m['sample_rate_hz']:g} Hz ({p.duration_s:.2f} s); "
+        f"rear axle leaves at {m['departure_time_s']:.3f} s; {m['free_vibration_s']:g} s free vibration after it"
+    )
+    print(
+        f"  VBI: {m['vbi_steps_coupled']} coupled steps, mean {m['vbi_mean_iterations']:.2f} iterations, "
+        f"max {m['vbi_max_iterations']}, unconverged {m['vbi_unconverged_steps']}"
+    )
+    print(f"  wall {wall:.2f} s ({p.duration_s / wall:.0f}× real time, including set-up)")
+    print(f"wrote {out}")
+    if args.plot:
+        eigen = summarise(assemble(config, scour)).frequencies_hz
+        from scour_sim_node.plots import plot_pass
+
+        for path in plot_pass(p, r, Path(args.plot), eigen):
+            print(f"wrote {path}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="scourwatch", description="Locate bridge scour from vehicle-induced vibration.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -104,6 +162,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="DIR", help="write mode-shape and frequency-change PNGs to DIR")
     p.add_argument("--config", metavar="FILE", help="bridge model YAML (defaults: SPEC §1)")
     p.set_defaults(func=cmd_modes)
+
+    p = sub.add_parser("simulate", help="one vehicle pass over the bridge (VBI), saved as .npz")
+    p.add_argument("--speed", type=float, default=30.0, help="vehicle speed, km/h (default 30)")
+    p.add_argument("--road", default="A", help="ISO 8608 road class A–E, or smooth (default A)")
+    p.add_argument("--scour", action="append", metavar="SUPPORT=DEPTH", help="scour depth, m (repeatable)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the road profile (default 0)")
+    p.add_argument("--mass-factor", type=float, default=1.0, help="truck masses × this (default 1)")
+    p.add_argument("--dt", type=float, default=0.001, help="integration step, s (default 0.001)")
+    p.add_argument("--free", type=float, default=32.0, help="free vibration after departure, s (default 32)")
+    p.add_argument("--integrator", default="wilson", help="wilson (θ = 1.4) or newmark")
+    p.add_argument("--out", required=True, metavar="FILE.npz", help="where to write the pass")
+    p.add_argument("--plot", metavar="DIR", help="write history, spectrum and vehicle/road PNGs to DIR")
+    p.add_argument("--config", metavar="FILE", help="bridge model YAML (defaults: SPEC §1)")
+    p.set_defaults(func=cmd_simulate)
     return parser
 
 

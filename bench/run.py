@@ -1,0 +1,258 @@
+"""`make bench`: simulation speed, measured side by side in one run, written to bench/results.json.
+
+* scourwatch: one full pass (100 m approach, crossing, 32 s free vibration) at Δt = 1 ms on the
+  full-order 861-DOF model with VBI on, best of several runs after a warm-up (JIT compile).
+* OpenSeesPy (optional `bench` extra): a moving-force transient of the same mesh, springs, masses,
+  Rayleigh damping and Δt over the crossing, driven step by step from Python as OpenSeesPy users do.
+
+Machines here are noisy, so the ratio of the two, measured in the same run, is what to compare.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ctypes
+import glob
+import json
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from scour_sim_node.config import BridgeConfig, PassSpec, ScourState, SimulationConfig
+from scour_sim_node.fem.bridge import UY
+from scour_sim_node.vbi import Pass, bridge_dynamics
+
+
+def machine() -> dict[str, object]:
+    cpu = ""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    import numba
+    import scipy
+
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "numba": numba.__version__,
+        "platform": platform.platform(),
+    }
+
+
+def bench_vbi(speed_kmh: float, repeats: int, crossing_only: bool = False) -> dict[str, float]:
+    spec = PassSpec(speed_kmh=speed_kmh, road_class="A", seed=1)
+    sim = SimulationConfig(approach_m=0.0, free_vibration_s=0.0) if crossing_only else SimulationConfig()
+    Pass(spec, sim=sim).run()  # warm-up: JIT compile / load cache, eigen-decomposition cached
+    best, result = float("inf"), None
+    for _ in range(repeats):
+        p = Pass(spec, sim=sim)
+        t0 = time.perf_counter()
+        result = p.run()
+        best = min(best, time.perf_counter() - t0)
+    assert result is not None
+    sim_s = p.duration_s
+    n_steps = p.n_samples - 1
+    # Cold start for one scour state: assembly + full eigen-decomposition + operators.
+    bridge_dynamics.cache_clear()
+    t0 = time.perf_counter()
+    Pass(spec, sim=sim)
+    setup = time.perf_counter() - t0
+    return {
+        "speed_kmh": speed_kmh,
+        "crossing_only": crossing_only,
+        "simulated_s": sim_s,
+        "wall_s": best,
+        "realtime_factor": sim_s / best,
+        "step_us": best / n_steps * 1e6,
+        "coupled_steps": result.meta["vbi_steps_coupled"],
+        "mean_vbi_iterations": result.meta["vbi_mean_iterations"],
+        "setup_s": setup,
+    }
+
+
+def _import_opensees():  # type: ignore[no-untyped-def]
+    """Import openseespy, preloading the BLAS/LAPACK it bundles (its import fails without them)."""
+    import importlib.util
+
+    spec = importlib.util.find_spec("openseespylinux")  # locate without importing: that import fails
+    for location in (spec.submodule_search_locations or []) if spec else []:
+        for lib in sorted(glob.glob(str(Path(location) / "lib" / "*.so*"))):
+            try:
+                ctypes.CDLL(lib, mode=ctypes.RTLD_GLOBAL)
+            except OSError:
+                pass
+    import openseespy.opensees as ops
+
+    return ops
+
+
+def bench_opensees(speed_kmh: float, n_steps: int) -> dict[str, object]:
+    """Moving axle loads over the deck of the same FE model, Δt = 1 ms, full order."""
+    try:
+        ops = _import_opensees()
+    except Exception as exc:
+        return {"available": False, "reason": f"openseespy not importable: {exc}"}
+    cfg = BridgeConfig()
+    sim = SimulationConfig()
+    dyn = bridge_dynamics(cfg, ScourState(), sim)
+    mesh = dyn.model.mesh
+    E, rho = cfg.material.E, cfg.material.rho
+    ops.wipe()
+    ops.model("basic", "-ndm", 2, "-ndf", 3)
+    for n, (x, y) in enumerate(mesh.xy):
+        ops.node(n + 1, float(x), float(y))
+    ops.geomTransf("Linear", 1)
+    for e_tag, e in enumerate(mesh.elements, start=1):
+        s = e.section
+        ops.element(
+            "elasticBeamColumn",
+            e_tag,
+            e.i + 1,
+            e.j + 1,
+            s.rho_A / rho,
+            E,
+            s.EI,
+            1,
+            "-mass",
+            s.rho_A,
+            "-cMass",
+        )
+    n_nodes = mesh.n_nodes
+    tag = len(mesh.elements)
+    for k, sp in enumerate(dyn.model.springs):
+        ground = n_nodes + 1 + k
+        x, y = mesh.xy[sp.node]
+        ops.node(ground, float(x), float(y))
+        ops.fix(ground, 1, 1, 1)
+        ops.uniaxialMaterial("Elastic", k + 1, sp.stiffness)
+        tag += 1
+        ops.element("zeroLength", tag, sp.node + 1, ground, "-mat", k + 1, "-dir", sp.direction + 1)
+    for toe in mesh.toe_nodes.values():
+        ops.fix(toe + 1, 0, 1, 0)
+    ops.rayleigh(dyn.alpha, dyn.beta, 0.0, 0.0)
+    ops.constraints("Plain")
+    ops.numberer("RCM")
+    ops.system("BandGeneral")
+    ops.test("NormDispIncr", 1e-10, 10)
+    ops.algorithm("Linear")
+    integrator = "WilsonTheta"
+    try:
+        ops.integrator("WilsonTheta", sim.theta)
+    except Exception:
+        integrator = "Newmark"
+        ops.integrator("Newmark", 0.5, 0.25)
+    ops.analysis("Transient")
+    ops.timeSeries("Constant", 1)
+
+    v = speed_kmh / 3.6
+    h = cfg.mesh.element_m
+    loads = np.array([50.5e3, 97.6e3])
+    offsets = np.array([0.0, -5.5])
+    s2 = dyn.sensor_nodes[1]
+    t0 = time.perf_counter()
+    disp = []
+    for n in range(n_steps):
+        x_front = v * (n + 1) * sim.dt
+        ops.remove("loadPattern", 1)
+        ops.pattern("Plain", 1, 1)
+        for P, off in zip(loads, offsets, strict=True):
+            x = x_front + off
+            if not 0.0 <= x <= cfg.geometry.deck_length_m:
+                continue
+            e = min(int(x / h), round(cfg.geometry.deck_length_m / h) - 1)
+            xi = (x - e * h) / h
+            N = [
+                1 - 3 * xi**2 + 2 * xi**3,
+                h * (xi - 2 * xi**2 + xi**3),
+                3 * xi**2 - 2 * xi**3,
+                h * (xi**3 - xi**2),
+            ]
+            ops.load(e + 1, 0.0, -P * N[0], -P * N[1])
+            ops.load(e + 2, 0.0, -P * N[2], -P * N[3])
+        if ops.analyze(1, sim.dt) != 0:
+            return {"available": True, "failed_at_step": n}
+        disp.append(ops.nodeDisp(s2 + 1, 1))
+    wall = time.perf_counter() - t0
+    ops.wipe()
+    sim_s = n_steps * sim.dt
+    return {
+        "available": True,
+        "integrator": integrator,
+        "steps": n_steps,
+        "simulated_s": sim_s,
+        "wall_s": wall,
+        "realtime_factor": sim_s / wall,
+        "step_us": wall / n_steps * 1e6,
+        "dof_check": int(dyn.model.dof_total),
+        "uy_dof_offset": UY,
+    }
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default="bench/results.json")
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--opensees-steps", type=int, default=3000)
+    args = ap.parse_args()
+
+    rows = [bench_vbi(s, args.repeats) for s in (30.0, 60.0, 100.0)]
+    crossing = bench_vbi(30.0, args.repeats, crossing_only=True)
+    ops = bench_opensees(30.0, args.opensees_steps)
+    main_row = rows[0]
+    results: dict[str, object] = {
+        "vbi_realtime_factor": main_row["realtime_factor"],
+        "step_us": main_row["step_us"],
+        "mean_vbi_iterations": main_row["mean_vbi_iterations"],
+        "vbi_passes": rows,
+        "vbi_crossing_only": crossing,
+        "coupled_step_speedup_vs_opensees": (
+            ops["step_us"] / crossing["step_us"] if ops.get("step_us") else None
+        ),
+        "opensees": ops,
+        "opensees_realtime_factor": ops.get("realtime_factor"),
+        "speedup_vs_opensees": (
+            main_row["realtime_factor"] / ops["realtime_factor"] if ops.get("realtime_factor") else None
+        ),
+        "machine": machine(),
+    }
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text(json.dumps(results, indent=2))
+
+    print(f"{'run':<34}{'sim s':>8}{'wall s':>9}{'× real time':>13}{'µs/step':>10}{'VBI it.':>9}")
+    for r in rows:
+        print(
+            f"{'scourwatch VBI ' + str(int(r['speed_kmh'])) + ' km/h, class A':<34}{r['simulated_s']:>8.1f}"
+            f"{r['wall_s']:>9.3f}{r['realtime_factor']:>13.0f}{r['step_us']:>10.2f}{r['mean_vbi_iterations']:>9.2f}"
+        )
+    r = crossing
+    print(
+        f"{'scourwatch VBI crossing only, 30':<34}{r['simulated_s']:>8.1f}"
+        f"{r['wall_s']:>9.3f}{r['realtime_factor']:>13.0f}{r['step_us']:>10.2f}{r['mean_vbi_iterations']:>9.2f}"
+    )
+    if ops.get("realtime_factor"):
+        print(
+            f"{'OpenSeesPy moving force (' + str(ops['integrator']) + ')':<34}{ops['simulated_s']:>8.1f}"
+            f"{ops['wall_s']:>9.3f}{ops['realtime_factor']:>13.1f}{ops['step_us']:>10.1f}{'-':>9}"
+        )
+        print(f"speed-up vs OpenSeesPy, whole 30 km/h pass: {results['speedup_vs_opensees']:.0f}×")
+        print(f"speed-up vs OpenSeesPy, per coupled step: {results['coupled_step_speedup_vs_opensees']:.0f}×")
+    else:
+        print(f"OpenSeesPy: {ops.get('reason', ops)}")
+    print(f"setup per scour state (assembly + full eigen + operators): {main_row['setup_s']:.3f} s")
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
