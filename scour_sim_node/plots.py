@@ -24,7 +24,7 @@ def amplitude_spectrum(x: NDArray[np.float64], dt: float) -> tuple[NDArray[np.fl
     x = np.asarray(x, dtype=float)
     x = x - x.mean(axis=0)
     spec = np.abs(np.fft.rfft(x, axis=0)) * 2.0 / len(x)
-    return np.fft.rfftfreq(len(x), dt), spec
+    return np.asarray(np.fft.rfftfreq(len(x), dt), dtype=np.float64), spec
 
 
 def plot_pass(p: Pass, r: PassResult, out: Path, eigen_hz: dict[str, float] | None = None) -> list[Path]:

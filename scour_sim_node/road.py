@@ -26,10 +26,10 @@ class RoadProfile:
 
     @property
     def x(self) -> NDArray[np.float64]:
-        return self.x0_m + self.spacing_m * np.arange(len(self.heights_m))
+        return self.x0_m + self.spacing_m * np.arange(len(self.heights_m), dtype=np.float64)
 
     def height(self, x: NDArray[np.float64] | float) -> NDArray[np.float64]:
-        return np.interp(x, self.x, self.heights_m)
+        return np.asarray(np.interp(x, self.x, self.heights_m), dtype=np.float64)
 
 
 def iso8608_psd(n: NDArray[np.float64], gd_n0: float, n0: float = 0.1, w: float = 2.0) -> NDArray[np.float64]:
@@ -54,7 +54,7 @@ def generate_profile(
     needed = max((x_end_m - x_start_m) / dx + 2, 1.0 / (config.n_min_cycles_per_m * dx))
     n_points = 1 << int(np.ceil(np.log2(needed)))
     length = n_points * dx
-    n = np.fft.rfftfreq(n_points, d=dx)
+    n = np.asarray(np.fft.rfftfreq(n_points, d=dx), dtype=np.float64)
     dn = 1.0 / length
     band = n >= config.n_min_cycles_per_m
     band[-1] = False  # the Nyquist term has no phase freedom; leave it out

@@ -263,7 +263,7 @@ class Pass:
         z0 = np.linalg.solve(veh.K, veh.road_force(r0))  # at rest, in equilibrium on the road
         z = np.concatenate([z0, np.zeros(8)])
         fv_prev = veh.road_force(r0)
-        contact = veh.contact_forces(z0[2:], r0)
+        contact = veh.contact_forces(np.asarray(z0[2:], dtype=np.float64), r0)
         flags = np.zeros(2, dtype=np.int64)  # [bridge has been loaded, unconverged VBI steps]
         self.unconverged_steps = 0
         # Sample 0 is the initial state: bridge at rest.
@@ -300,7 +300,7 @@ class Pass:
                     d.d_uy, d.d_rz, self.sim.vbi_tolerance, self.sim.vbi_max_iterations, ABS_TOL_M, flags,
                     acc, dsp, ax, pf, wd, it,
                 )  # fmt: skip
-                t = (next_step + 1 + np.arange(m)) * self.sim.dt
+                t = (next_step + 1 + np.arange(m, dtype=np.float64)) * self.sim.dt
                 pending.append(PassBlock(next_step + 1, t, acc, dsp, ax, pf, wd, it))
                 n_pending += m
                 next_step += m

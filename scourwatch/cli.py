@@ -130,7 +130,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     )
     print(
         f"  {m['n_samples']} samples at {m['sample_rate_hz']:g} Hz ({p.duration_s:.2f} s); "
-        f"rear axle leaves at {m['departure_time_s']:.3f} s; {m['free_vibration_s']:g} s free vibration after it"
+        f"rear axle leaves at {m['departure_time_s']:.3f} s; {m['free_vibration_s']:g} s free after it"
     )
     print(
         f"  VBI: {m['vbi_steps_coupled']} coupled steps, mean {m['vbi_mean_iterations']:.2f} iterations, "
