@@ -16,7 +16,8 @@ install: $(STAMP)
 $(STAMP): pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test]'
+	$(PY) -m pip install --quiet -e '.[test,ros]'
+	$(PY) -m msgs_schema.build_interfaces
 	@rm -f $(VENV)/.installed-*
 	@touch $@
 
@@ -26,7 +27,7 @@ test: install
 lint: install
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
-	$(VENV)/bin/mypy scour_sim_node
+	$(VENV)/bin/mypy scour_sim_node sensor_nodes locator_node msgs_schema
 
 demo: install
 	$(VENV)/bin/scourwatch modes

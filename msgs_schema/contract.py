@@ -1,0 +1,93 @@
+"""The topic contract: every topic's name, type and QoS, shared by every node and the recorder.
+
+Pure Python (no rclpy import at module level): ``qos_profile`` and ``message_type`` import ROS
+only when called, so the contract can be read and tested without DDS.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass
+from typing import Any
+
+SENSORS: tuple[str, ...] = ("S1", "S2", "S3", "S4")
+
+
+@dataclass(frozen=True)
+class Qos:
+    reliability: str  # "reliable" | "best_effort"
+    durability: str  # "volatile" | "transient_local"
+    depth: int
+
+
+BLOCKS = Qos("reliable", "volatile", 1000)
+"""Sample blocks: reliable keep-last 1000 (SPEC §5: lossless to ~2k msg/s; keep-all fails under load)."""
+LATCHED = Qos("reliable", "transient_local", 100)
+"""Events a late subscriber must still get: departures, alerts, ground truth."""
+CLOCK = Qos("best_effort", "volatile", 10)
+DEFAULT = Qos("reliable", "volatile", 10)
+
+
+@dataclass(frozen=True)
+class Topic:
+    name: str
+    type: str
+    """ROS type name, 'pkg/msg/Type'."""
+    qos: Qos
+    doc: str
+
+
+def raw(sensor: str) -> Topic:
+    return Topic(f"/bridge/raw/{sensor}", "scour_msgs/msg/AccelBlock", BLOCKS, "sim → sensor node, noiseless")
+
+
+def sensor(sensor: str) -> Topic:
+    return Topic(
+        f"/bridge/sensor/{sensor}", "scour_msgs/msg/AccelBlock", BLOCKS, "sensor node → locator, noisy"
+    )
+
+
+def departure(sensor: str) -> Topic:
+    return Topic(
+        f"/bridge/sensor/{sensor}/departure", "scour_msgs/msg/Departure", LATCHED, "sensor node → locator"
+    )
+
+
+CLOCK_TOPIC = Topic("/clock", "rosgraph_msgs/msg/Clock", CLOCK, "sim → all")
+TRUTH = Topic("/bridge/truth/pass", "scour_msgs/msg/PassTruth", LATCHED, "sim → recorder and tests only")
+MODES = Topic("/scour/modes", "scour_msgs/msg/ModalEstimates", Qos("reliable", "volatile", 100), "locator")
+ALERTS = Topic("/scour/alerts", "scour_msgs/msg/ScourAlert", LATCHED, "locator → users")
+DIAGNOSTICS = Topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", DEFAULT, "every node")
+
+LOCATIONS: dict[int, str] = {0: "none", 1: "lhs", 2: "pier", 3: "rhs", 4: "several"}
+"""ScourAlert.location codes → names (the constants LOCATION_* of scour_msgs/ScourAlert)."""
+
+
+def all_topics(sensors: tuple[str, ...] = SENSORS) -> list[Topic]:
+    out = [CLOCK_TOPIC, TRUTH, MODES, ALERTS, DIAGNOSTICS]
+    for s in sensors:
+        out += [raw(s), sensor(s), departure(s)]
+    return out
+
+
+def message_type(type_name: str) -> Any:
+    """The Python class of a ROS type name such as 'scour_msgs/msg/AccelBlock'."""
+    pkg, kind, name = type_name.split("/")
+    return getattr(importlib.import_module(f"{pkg}.{kind}"), name)
+
+
+def qos_profile(qos: Qos) -> Any:
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=qos.depth,
+        reliability=ReliabilityPolicy.RELIABLE
+        if qos.reliability == "reliable"
+        else ReliabilityPolicy.BEST_EFFORT,
+        durability=(
+            DurabilityPolicy.TRANSIENT_LOCAL
+            if qos.durability == "transient_local"
+            else DurabilityPolicy.VOLATILE
+        ),
+    )

@@ -1,0 +1,11 @@
+# One tracked mode identified at one sensor in one free-vibration window.
+string sensor_id
+# M1, M4, M5 or M6
+string mode
+float64 frequency_hz
+float64 damping_ratio
+# 0..1; how well the identification fits
+float64 quality
+# Shift from the baseline, % (NaN while the baseline is being learnt)
+float64 shift_percent
+bool valid

@@ -1,0 +1,19 @@
+# Where the locator believes the bridge is losing foundation support.
+uint8 LOCATION_NONE=0
+uint8 LOCATION_LHS=1
+uint8 LOCATION_PIER=2
+uint8 LOCATION_RHS=3
+uint8 LOCATION_SEVERAL=4
+std_msgs/Header header
+uint32 pass_id
+uint8 location
+# lhs, pier, rhs: every support that moved
+string[] supports
+# Modes and their shifts from the baseline (%), same order
+string[] modes
+float64[] shifts_percent
+# Sensors whose windows were used
+string[] sensors_used
+float64 confidence
+float64 window_start_s
+float64 window_end_s

@@ -1,0 +1,146 @@
+"""Detect, from one sensor's own signal, that the vehicle has left the bridge.
+
+When an axle rolls off the deck its force vanishes within one step: a sharp impulse that rings
+the bridge's high, heavily damped modes (> 40 Hz, ζ > 10 %: gone within ~0.2 s). While the truck
+is on the deck it keeps shaking the deck modes (3–40 Hz band); after it has left, they decay. So:
+
+* floors: the first ``floor_s`` of each pass (the truck is still on the approach) give the noise
+  σ of the high-passed signal and the median band envelope;
+* armed: the band envelope exceeds ``arm_ratio`` × its floor (a vehicle is on the bridge);
+* departed: no high-pass sample above ``hf_k`` σ for ``quiet_s`` *and* the band envelope back below
+  ``band_ratio`` × floor — a lull in the road's high-frequency input mid-span does not qualify,
+  because the deck modes are still being driven;
+* dated at the last high-pass exceedance: the ring-down of the rear axle's exit impulse, which
+  ends a few tens of ms after it (never before).
+
+It never looks at ground truth. ``DepartureDetector.feed`` is streaming (any block size).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.signal
+from numpy.typing import NDArray
+
+
+@dataclass(frozen=True)
+class DepartureConfig:
+    highpass_hz: float = 40.0
+    band_hz: tuple[float, float] = (3.0, 40.0)
+    envelope_s: float = 0.2
+    floor_s: float = 1.0
+    arm_ratio: float = 8.0
+    band_ratio: float = 2.5
+    hf_k: float = 6.0
+    quiet_s: float = 1.0
+
+    def __post_init__(self) -> None:
+        for name in ("highpass_hz", "envelope_s", "floor_s", "arm_ratio", "band_ratio", "hf_k", "quiet_s"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v > 0):
+                raise ValueError(f"departure.{name} = {v}: must be positive")
+        if not 0 < self.band_hz[0] < self.band_hz[1]:
+            raise ValueError(f"departure.band_hz = {self.band_hz}: must be increasing and positive")
+        if self.band_ratio >= self.arm_ratio:
+            raise ValueError("departure.band_ratio must be below arm_ratio")
+
+
+@dataclass(frozen=True)
+class DepartureEvent:
+    sample_index: int
+    """Index (within the pass) of the sample the departure is dated at."""
+    detected_at_index: int
+    """Index of the sample at which the detection was made (the latency is the difference)."""
+    confidence: float
+
+
+class DepartureDetector:
+    """Streaming detector for one sensor and one pass; create a new one per pass."""
+
+    def __init__(self, sample_rate_hz: float, config: DepartureConfig | None = None) -> None:
+        self.cfg = c = config or DepartureConfig()
+        self.fs = float(sample_rate_hz)
+        if not max(c.highpass_hz, c.band_hz[1]) < 0.45 * self.fs:
+            raise ValueError(f"sample rate {self.fs} Hz is too low for a {c.highpass_hz} Hz high-pass")
+        self._hp = scipy.signal.butter(4, c.highpass_hz, "highpass", fs=self.fs, output="sos")
+        self._bp = scipy.signal.butter(2, c.band_hz, "bandpass", fs=self.fs, output="sos")
+        self._hp_zi = np.zeros((self._hp.shape[0], 2))
+        self._bp_zi = np.zeros((self._bp.shape[0], 2))
+        self._n_env = max(1, round(c.envelope_s * self.fs))
+        self._tail = np.zeros(0)  # last n_env squared band samples, for the moving RMS
+        self._n_floor = max(self._n_env + 1, round(c.floor_s * self.fs))
+        self._floor_hp: list[NDArray[np.float64]] = []
+        self._floor_env: list[NDArray[np.float64]] = []
+        self.hf_sigma: float | None = None
+        self.env_floor: float | None = None
+        self._armed = False
+        self._last_hf: int | None = None
+        self._peak_ratio = 0.0
+        self._next = 0
+        self.event: DepartureEvent | None = None
+
+    def feed(self, samples: NDArray[np.float64], first_index: int) -> DepartureEvent | None:
+        """Process a block; returns the departure event once, when it is detected."""
+        x = np.asarray(samples, dtype=np.float64)
+        if self.event is not None or x.size == 0:
+            return None
+        if first_index != self._next:
+            raise ValueError(f"gap or overlap: expected sample {self._next}, got {first_index}")
+        if not np.all(np.isfinite(x)):
+            raise ValueError(f"non-finite samples in the block starting at {first_index}")
+        self._next = first_index + x.size
+        hp, self._hp_zi = scipy.signal.sosfilt(self._hp, x, zi=self._hp_zi)
+        bp, self._bp_zi = scipy.signal.sosfilt(self._bp, x, zi=self._bp_zi)
+        sq = np.concatenate([self._tail, bp**2])
+        csum = np.concatenate([[0.0], np.cumsum(sq)])
+        n_prev = self._tail.size
+        ends = np.arange(n_prev + 1, sq.size + 1)
+        starts = np.maximum(ends - self._n_env, 0)
+        env = np.sqrt(np.maximum(csum[ends] - csum[starts], 0.0) / (ends - starts))
+        self._tail = sq[-self._n_env :]
+        idx = first_index + np.arange(x.size)
+
+        if self.hf_sigma is None:
+            keep = idx < self._n_floor
+            self._floor_hp.append(hp[keep])
+            self._floor_env.append(env[keep & (idx >= self._n_env)])
+            if not keep.all():
+                self.hf_sigma = float(np.std(np.concatenate(self._floor_hp))) or 1e-30
+                self.env_floor = float(np.median(np.concatenate(self._floor_env))) or 1e-30
+            else:
+                return None
+            hp, env, idx = hp[~keep], env[~keep], idx[~keep]
+        assert self.env_floor is not None
+        ratio = env / self.env_floor
+        if not self._armed:
+            over = np.flatnonzero(ratio > self.cfg.arm_ratio)
+            if over.size == 0:
+                return None
+            self._armed = True
+            hp, ratio, idx = hp[over[0] :], ratio[over[0] :], idx[over[0] :]
+        self._peak_ratio = max(self._peak_ratio, float(ratio.max(initial=0.0)))
+        loud = np.flatnonzero(np.abs(hp) > self.cfg.hf_k * self.hf_sigma)
+        if loud.size:
+            self._last_hf = int(idx[loud[-1]])
+        if self._last_hf is None:
+            return None
+        n_quiet = round(self.cfg.quiet_s * self.fs)
+        ok = (idx - self._last_hf >= n_quiet) & (ratio < self.cfg.band_ratio)
+        # A sample only counts once every later loud sample is behind it.
+        if loud.size:
+            ok &= idx > idx[loud[-1]]
+        hit = np.flatnonzero(ok)
+        if hit.size == 0:
+            return None
+        confidence = float(np.clip(1.0 - self.cfg.arm_ratio / max(self._peak_ratio, 1e-30), 0.0, 1.0))
+        self.event = DepartureEvent(self._last_hf, int(idx[hit[0]]), confidence)
+        return self.event
+
+
+def detect_departure(
+    x: NDArray[np.float64], sample_rate_hz: float, config: DepartureConfig | None = None
+) -> DepartureEvent | None:
+    """Batch form: run the streaming detector over a whole signal."""
+    return DepartureDetector(sample_rate_hz, config).feed(x, 0)
