@@ -441,3 +441,136 @@ class PassSpec:
     @property
     def speed_m_per_s(self) -> float:
         return self.speed_kmh / 3.6
+
+
+# --------------------------------------------------------------------------------------------
+# Scenario: a sequence of passes through the node graph
+
+
+SENSOR_NAMES: tuple[str, ...] = tuple(s.name for s in DEFAULT_SENSORS)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """What ``scourwatch run`` plays through the graph (YAML; every field named in its errors)."""
+
+    passes: tuple[PassSpec, ...]
+    seed: int = 42
+    dt: float = 0.001
+    free_vibration_s: float = 32.0
+    snr: dict[str, float] = field(default_factory=lambda: {s: 10.0 for s in SENSOR_NAMES})
+    """Power SNR per sensor (sensor_nodes.noise states the definition)."""
+    baseline_passes: int = 3
+
+    @property
+    def simulation(self) -> SimulationConfig:
+        return SimulationConfig(dt=self.dt, free_vibration_s=self.free_vibration_s)
+
+    @classmethod
+    def from_yaml(cls, path: str | Path) -> Scenario:
+        try:
+            data = yaml.safe_load(Path(path).read_text())
+        except OSError as exc:
+            raise ConfigError(f"{path}: cannot read scenario: {exc.strerror}") from None
+        except yaml.YAMLError as exc:
+            raise ConfigError(f"{path}: not valid YAML: {exc}") from None
+        return cls.from_dict(data)
+
+    @classmethod
+    def from_dict(cls, data: Any) -> Scenario:
+        if not isinstance(data, Mapping):
+            raise ConfigError("scenario: expected a mapping with a 'passes' list")
+        known = {"seed", "dt", "free_vibration_s", "snr", "baseline_passes", "passes"}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise ConfigError(f"{unknown[0]}: unknown scenario key (known: {', '.join(sorted(known))})")
+        seed = _int_field(data.get("seed", 42), "seed", minimum=0)
+        baseline = _int_field(data.get("baseline_passes", 3), "baseline_passes", minimum=1)
+        dt = _number_field(data.get("dt", 0.001), "dt")
+        free = _number_field(data.get("free_vibration_s", 32.0), "free_vibration_s")
+        snr_raw = data.get("snr", 10.0)
+        if isinstance(snr_raw, Mapping):
+            bad = sorted(set(snr_raw) - set(SENSOR_NAMES))
+            if bad:
+                raise ConfigError(f"snr.{bad[0]}: unknown sensor (known: {', '.join(SENSOR_NAMES)})")
+            snr = {s: _number_field(snr_raw.get(s, 10.0), f"snr.{s}") for s in SENSOR_NAMES}
+        else:
+            value = _number_field(snr_raw, "snr")
+            snr = {s: value for s in SENSOR_NAMES}
+        for s, v in snr.items():
+            if not 0.1 <= v <= 1e6:
+                raise ConfigError(f"snr.{s} = {v}: must be between 0.1 and 1e6 (a power ratio)")
+        raw_passes = data.get("passes")
+        if not isinstance(raw_passes, list) or not raw_passes:
+            raise ConfigError("passes: must be a non-empty list of passes")
+        passes = []
+        for i, p in enumerate(raw_passes):
+            where = f"passes[{i}]"
+            if not isinstance(p, Mapping):
+                raise ConfigError(f"{where}: expected a mapping like {{speed_kmh: 30, road_class: A}}")
+            unknown = sorted(set(p) - {"speed_kmh", "road_class", "scour", "seed", "mass_factor"})
+            if unknown:
+                raise ConfigError(f"{where}.{unknown[0]}: unknown key")
+            scour_raw = p.get("scour", {}) or {}
+            if not isinstance(scour_raw, Mapping):
+                raise ConfigError(f"{where}.scour: expected a mapping like {{pier: 5.0}}")
+            bad = sorted(set(scour_raw) - set(SUPPORTS))
+            if bad:
+                raise ConfigError(f"{where}.scour.{bad[0]}: unknown support (lhs, pier or rhs)")
+            try:
+                scour = ScourState(
+                    **{k: _number_field(v, f"{where}.scour.{k}") for k, v in scour_raw.items()}
+                )
+                scour.validate_for(BridgeConfig())
+                spec = PassSpec(
+                    speed_kmh=_number_field(p.get("speed_kmh", 30.0), f"{where}.speed_kmh"),
+                    road_class=str(p.get("road_class", "A")),
+                    seed=_int_field(p.get("seed", seed + i), f"{where}.seed", minimum=0),
+                    scour=scour,
+                    mass_factor=_number_field(p.get("mass_factor", 1.0), f"{where}.mass_factor"),
+                )
+            except ConfigError as exc:
+                msg = str(exc)
+                raise ConfigError(msg if msg.startswith(where) else f"{where}: {msg}") from None
+            passes.append(spec)
+        try:
+            scenario = cls(tuple(passes), seed, dt, free, snr, baseline)
+            scenario.simulation  # noqa: B018 — validates dt and free_vibration_s
+        except ConfigError:
+            raise
+        if free < 4.0:
+            raise ConfigError(f"free_vibration_s = {free}: the locator needs at least 4 s of free vibration")
+        return scenario
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "seed": self.seed,
+            "dt": self.dt,
+            "free_vibration_s": self.free_vibration_s,
+            "snr": dict(self.snr),
+            "baseline_passes": self.baseline_passes,
+            "passes": [
+                {
+                    "speed_kmh": p.speed_kmh,
+                    "road_class": p.road_class,
+                    "seed": p.seed,
+                    "mass_factor": p.mass_factor,
+                    "scour": {k: v for k, v in p.scour.as_dict().items() if v},
+                }
+                for p in self.passes
+            ],
+        }
+
+
+def _number_field(value: Any, name: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"{name} = {value!r}: must be a number")
+    if not math.isfinite(value):
+        raise ConfigError(f"{name} = {value}: must be finite")
+    return float(value)
+
+
+def _int_field(value: Any, name: str, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+        raise ConfigError(f"{name} = {value!r}: must be an integer ≥ {minimum}")
+    return value

@@ -147,6 +147,55 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_run(args: argparse.Namespace) -> int:
+    from scour_sim_node.config import Scenario
+    from scourwatch.launch import format_alert, run_graph
+
+    scenario_path = Path(args.scenario)
+    scenario = Scenario.from_yaml(scenario_path)  # validated before anything starts
+    params = Path(args.params) if args.params else None
+    if params is not None and not params.is_file():
+        raise UsageError(f"--params {params}: no such file")
+    if not 0 <= args.domain_id <= 101:
+        raise UsageError(f"--domain-id {args.domain_id}: must be 0–101")
+    print(
+        f"scourwatch run: {len(scenario.passes)} passes, baseline {scenario.baseline_passes}, "
+        f"domain {args.domain_id}, logs in {args.log_dir}",
+        flush=True,
+    )
+
+    def on_alert(a: dict) -> None:  # type: ignore[type-arg]
+        print(format_alert(a), flush=True)
+
+    stats_dir = Path(args.stats_dir) if args.stats_dir else None
+    result = run_graph(
+        scenario_path, params, args.domain_id, Path(args.log_dir), stats_dir, on_alert, args.timeout
+    )
+    if args.alerts_json:
+        keys = ("pass", "location", "supports", "shifts_percent", "stamp")
+        Path(args.alerts_json).write_text(
+            json.dumps([{k: a[k] for k in keys} for a in result.alerts], indent=1)
+        )
+    bad = [p for p, w in sorted(result.windows.items()) if not w["ok"]]
+    print(
+        f"done in {result.wall_s:.1f} s: {len(result.windows)}/{len(scenario.passes)} passes processed, "
+        f"{len(result.alerts)} alert(s)" + (f", windows not used: {bad}" if bad else "")
+    )
+    if result.interrupted:
+        print("scourwatch run: interrupted; every node stopped", file=sys.stderr)
+        return 130
+    if result.failed:
+        print(
+            f"scourwatch run: node(s) failed: {', '.join(result.failed)} (logs in {args.log_dir})",
+            file=sys.stderr,
+        )
+        return 1
+    if result.timed_out:
+        print(f"scourwatch run: timed out with {len(result.windows)} passes processed", file=sys.stderr)
+        return 1
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="scourwatch", description="Locate bridge scour from vehicle-induced vibration.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -176,6 +225,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="DIR", help="write history, spectrum and vehicle/road PNGs to DIR")
     p.add_argument("--config", metavar="FILE", help="bridge model YAML (defaults: SPEC §1)")
     p.set_defaults(func=cmd_simulate)
+
+    p = sub.add_parser("run", help="run the whole ROS 2 node graph on a scenario")
+    p.add_argument("--scenario", required=True, metavar="FILE", help="scenario YAML (scenarios/default.yaml)")
+    p.add_argument("--alerts-json", metavar="OUT", help="write the alerts as a JSON list")
+    p.add_argument("--params", metavar="FILE", help="ROS parameters YAML for the nodes (config/params.yaml)")
+    p.add_argument(
+        "--domain-id", type=int, default=42, help="ROS_DOMAIN_ID (default 42); DDS stays on localhost"
+    )
+    p.add_argument("--log-dir", default="out/logs", help="where each node's log goes (default out/logs)")
+    p.add_argument("--stats-dir", help="nodes write their message counts here")
+    p.add_argument("--timeout", type=float, help="give up after this many seconds")
+    p.set_defaults(func=cmd_run)
     return parser
 
 

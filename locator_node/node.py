@@ -1,0 +1,256 @@
+"""scour-locator: buffers every sensor, takes the free vibration after each departure, tracks M1,
+M4, M5, M6 against a baseline and publishes modal estimates and scour-location alerts."""
+
+from __future__ import annotations
+
+import json
+import statistics
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.node import Node
+
+from locator_node.baseline import Baseline
+from locator_node.locate import Locator, LocatorConfig
+from locator_node.window import SensorBuffer, WindowError
+from msgs_schema import contract
+from msgs_schema.runtime import diagnostic_array, seconds_to_stamp, spin_node, stamp_to_seconds
+from scour_sim_node.config import BridgeConfig
+from scour_sim_node.fem.bridge import assemble
+from scour_sim_node.fem.modes import summarise
+
+LOCATION_CODE = {v: k for k, v in contract.LOCATIONS.items()}
+
+
+@dataclass
+class PassState:
+    buffers: dict[str, SensorBuffer] = field(default_factory=dict)
+    departures: dict[str, int] = field(default_factory=dict)
+    t0: float = 0.0
+    """Sim time of the pass's sample 0, s."""
+    fs: float = 1000.0
+    done: bool = False
+
+
+class LocatorNode(Node):
+    def __init__(self) -> None:
+        super().__init__("scour_locator")
+        d = self.declare_parameter
+        d("baseline_passes", 3, ParameterDescriptor(description="healthy passes that make the baseline"))
+        d("window_s", 32.0, ParameterDescriptor(description="free vibration taken after each departure, s"))
+        d("method", "pencil", ParameterDescriptor(description="pencil (parametric) or fft"))
+        d(
+            "min_shift_percent",
+            1.5,
+            ParameterDescriptor(description="smallest local-mode drop that alarms, %"),
+        )
+        d("k_sigma", 5.0, ParameterDescriptor(description="alarm beyond k × baseline scatter"))
+        d("baseline_file", "", ParameterDescriptor(description="load the baseline from here if it exists"))
+        d("save_baseline_file", "", ParameterDescriptor(description="save the baseline here once learnt"))
+        d(
+            "departure_grace_s",
+            2.0,
+            ParameterDescriptor(description="wait this long for the other sensors' departures"),
+        )
+        d("stats_file", "", ParameterDescriptor(description="write message counts here at shutdown"))
+        p = self.get_parameter
+        self.window_s = float(p("window_s").value)
+        self.grace_s = float(p("departure_grace_s").value)
+        self.stats_file = str(p("stats_file").value)
+        self.save_baseline = str(p("save_baseline_file").value)
+        baseline = None
+        bfile = str(p("baseline_file").value)
+        if bfile and Path(bfile).exists():
+            baseline = Baseline.load(bfile)
+            self.get_logger().info(f"baseline loaded from {bfile}")
+        reference = summarise(assemble(BridgeConfig())).frequencies_hz
+        self.locator = Locator(
+            reference,
+            LocatorConfig(
+                baseline_passes=int(p("baseline_passes").value),
+                min_shift_percent=float(p("min_shift_percent").value),
+                k_sigma=float(p("k_sigma").value),
+                method=str(p("method").value),
+            ),
+            baseline,
+        )
+        from scour_msgs.msg import AccelBlock, Departure, ModalEstimate, ModalEstimates, ScourAlert
+
+        self._ModalEstimate, self._ModalEstimates, self._ScourAlert = (
+            ModalEstimate,
+            ModalEstimates,
+            ScourAlert,
+        )
+        q = contract.qos_profile
+        for s in contract.SENSORS:
+            self.create_subscription(
+                AccelBlock, contract.sensor(s).name, self.on_block, q(contract.sensor(s).qos)
+            )
+            self.create_subscription(
+                Departure, contract.departure(s).name, self.on_departure, q(contract.departure(s).qos)
+            )
+        self.modes_pub = self.create_publisher(ModalEstimates, contract.MODES.name, q(contract.MODES.qos))
+        self.alert_pub = self.create_publisher(ScourAlert, contract.ALERTS.name, q(contract.ALERTS.qos))
+        self.diag_pub = self.create_publisher(
+            contract.message_type(contract.DIAGNOSTICS.type),
+            contract.DIAGNOSTICS.name,
+            q(contract.DIAGNOSTICS.qos),
+        )
+        self.passes: dict[int, PassState] = {}
+        self.received = {s: 0 for s in contract.SENSORS}
+        self.windows_done = 0
+        self.alerts = 0
+        self.last_problem = ""
+        self.create_timer(1.0, self.on_timer)
+
+    # -- inputs ---------------------------------------------------------------------------
+    def _pass(self, pass_id: int) -> PassState:
+        st = self.passes.get(pass_id)
+        if st is None:
+            st = self.passes[pass_id] = PassState()
+        return st
+
+    def on_block(self, msg: Any) -> None:
+        s = msg.sensor_id
+        if s not in self.received:
+            return
+        self.received[s] += 1
+        st = self._pass(msg.pass_id)
+        if st.done:
+            return
+        if s not in st.buffers:
+            st.buffers[s] = SensorBuffer(msg.sample_rate_hz)
+            st.fs = msg.sample_rate_hz
+            st.t0 = stamp_to_seconds(msg.header.stamp) - int(msg.first_index) / msg.sample_rate_hz
+        st.buffers[s].add(int(msg.first_index), np.asarray(msg.accel, dtype=np.float64))
+        # Data of a newer pass means every older one is complete as it stands.
+        for pid, old in list(self.passes.items()):
+            if pid < msg.pass_id and not old.done:
+                self._try_process(pid, old, final=True)
+        self._try_process(msg.pass_id, st)
+
+    def on_departure(self, msg: Any) -> None:
+        st = self._pass(msg.pass_id)
+        if not st.done:
+            st.departures[msg.sensor_id] = int(msg.sample_index)
+            self._try_process(msg.pass_id, st)
+
+    # -- processing -----------------------------------------------------------------------
+    def _try_process(self, pass_id: int, st: PassState, final: bool = False) -> None:
+        if st.done or not st.departures:
+            if final and not st.done and not st.departures:
+                st.done = True
+                self._publish_bad(pass_id, st, 0, 0, "no departure detected by any sensor")
+            return
+        n = round(self.window_s * st.fs)
+        all_in = len(st.departures) == len(contract.SENSORS)
+        first = min(st.departures.values())
+        ends = [b.end_index for b in st.buffers.values()] or [0]
+        if not all_in and not final and min(ends) < first + round(self.grace_s * st.fs):
+            return
+        start = int(statistics.median(st.departures.values()))
+        if not final and (len(st.buffers) < len(contract.SENSORS) or min(ends) < start + n):
+            return
+        st.done = True
+        windows: dict[str, np.ndarray] = {}
+        problems: list[str] = []
+        for s in contract.SENSORS:
+            buf = st.buffers.get(s)
+            if buf is None:
+                problems.append(f"{s}: no data")
+                continue
+            problems += [f"{s}: {p}" for p in buf.problems]
+            try:
+                windows[s] = buf.window(start, n)
+            except WindowError as exc:
+                problems.append(f"{s}: {exc}")
+        ok = not problems
+        if not ok and not windows:
+            self._publish_bad(pass_id, st, start, n, "; ".join(problems))
+            return
+        learning_before = self.locator.learning()
+        if not ok and learning_before:
+            self._publish_bad(pass_id, st, start, n, "; ".join(problems) + " (not used for the baseline)")
+            return
+        result = self.locator.process(windows, st.fs)
+        self.windows_done += 1
+        t_start = st.t0 + start / st.fs
+        t_end = t_start + n / st.fs
+        msg = self._ModalEstimates()
+        msg.header.stamp = seconds_to_stamp(t_end)
+        msg.pass_id = pass_id
+        msg.window_start_s, msg.window_end_s = t_start, t_end
+        msg.window_ok = ok
+        msg.reason = "; ".join(problems) if problems else ("learning baseline" if result.learning else "")
+        for e in result.estimates:
+            m = self._ModalEstimate()
+            m.sensor_id, m.mode = e.sensor, e.mode
+            m.frequency_hz, m.damping_ratio, m.quality = e.frequency_hz, e.damping_ratio, e.quality
+            m.shift_percent, m.valid = e.shift_percent, e.valid
+            msg.estimates.append(m)
+        self.modes_pub.publish(msg)
+        if result.learning and not self.locator.learning() and self.save_baseline:
+            self.locator.baseline.save(self.save_baseline)
+            self.get_logger().info(f"baseline learnt and saved to {self.save_baseline}")
+        if result.supports:
+            alert = self._ScourAlert()
+            alert.header.stamp = seconds_to_stamp(t_end)
+            alert.pass_id = pass_id
+            alert.location = LOCATION_CODE[result.location]
+            alert.supports = list(result.supports)
+            alert.modes = list(result.shifts_percent)
+            alert.shifts_percent = [float(v) for v in result.shifts_percent.values()]
+            alert.sensors_used = list(result.sensors_used)
+            alert.confidence = result.confidence
+            alert.window_start_s, alert.window_end_s = t_start, t_end
+            self.alert_pub.publish(alert)
+            self.alerts += 1
+            shifts = ", ".join(f"{k} {v:+.2f} %" for k, v in result.shifts_percent.items())
+            self.get_logger().warning(f"pass {pass_id}: SCOUR at {result.location} ({shifts})")
+        else:
+            state = "learning baseline" if result.learning else "no scour"
+            self.get_logger().info(f"pass {pass_id}: {state}")
+        for pid in [k for k in self.passes if k < pass_id - 2]:
+            del self.passes[pid]
+
+    def _publish_bad(self, pass_id: int, st: PassState, start: int, n: int, reason: str) -> None:
+        self.last_problem = f"pass {pass_id}: {reason}"
+        self.get_logger().warning(f"pass {pass_id}: window not used: {reason}")
+        msg = self._ModalEstimates()
+        t_start = st.t0 + start / st.fs
+        msg.header.stamp = seconds_to_stamp(t_start + n / st.fs)
+        msg.pass_id = pass_id
+        msg.window_start_s, msg.window_end_s = t_start, t_start + n / st.fs
+        msg.window_ok = False
+        msg.reason = reason
+        self.modes_pub.publish(msg)
+        self.windows_done += 1
+
+    def on_timer(self) -> None:
+        values = {
+            "windows": self.windows_done,
+            "alerts": self.alerts,
+            "baseline": "learning" if self.locator.learning() else "ready",
+            **{f"blocks_{s}": c for s, c in self.received.items()},
+        }
+        self.diag_pub.publish(
+            diagnostic_array(self, 1 if self.last_problem else 0, self.last_problem or "ok", values)
+        )
+
+    def on_shutdown(self) -> None:
+        if self.stats_file:
+            Path(self.stats_file).write_text(
+                json.dumps({"node": "scour_locator", "received": self.received, "windows": self.windows_done})
+            )
+
+
+def main(args: Any = None) -> int:
+    return spin_node(LocatorNode, args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

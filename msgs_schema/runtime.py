@@ -1,0 +1,77 @@
+"""What every node process shares: safe environment defaults, a clean spin, message helpers."""
+
+from __future__ import annotations
+
+import os
+import sys
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+
+def localhost_defaults(env: dict[str, str] | None = None, domain_id: int | None = None) -> dict[str, str]:
+    """DDS stays on this host unless the user explicitly set otherwise (DEVELOPERS.md network rule)."""
+    env = dict(os.environ if env is None else env)
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    if domain_id is not None:
+        env["ROS_DOMAIN_ID"] = str(domain_id)
+    env.setdefault("ROS_DOMAIN_ID", "42")
+    return env
+
+
+def stamp_to_seconds(stamp: Any) -> float:
+    return float(stamp.sec) + 1e-9 * float(stamp.nanosec)
+
+
+def seconds_to_stamp(t: float) -> Any:
+    from builtin_interfaces.msg import Time
+
+    sec = int(np.floor(t))
+    return Time(sec=sec, nanosec=min(round((t - sec) * 1e9), 999_999_999))
+
+
+def spin_node(make_node: Callable[[], Any], args: Sequence[str] | None = None, spin: bool = True) -> int:
+    """Init rclpy, build the node, spin until SIGINT or shutdown, tear down without a traceback."""
+    for k, v in localhost_defaults().items():
+        os.environ.setdefault(k, v)
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+
+    rclpy.init(args=list(args) if args is not None else sys.argv)
+    node = None
+    code = 0
+    try:
+        node = make_node()
+        if spin:
+            rclpy.spin(node)
+        else:
+            code = int(node.run() or 0)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except Exception as exc:  # a node that dies says why, in one line, and exits non-zero
+        name = getattr(node, "get_name", lambda: "node")()
+        print(f"{name}: fatal: {type(exc).__name__}: {exc}", file=sys.stderr)
+        code = 1
+    finally:
+        if node is not None:
+            try:
+                node.on_shutdown()
+            except Exception:
+                pass
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+def diagnostic_array(node: Any, level: int, message: str, values: dict[str, Any]) -> Any:
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+
+    arr = DiagnosticArray()
+    arr.header.stamp = node.get_clock().now().to_msg()
+    status = DiagnosticStatus(
+        level=bytes([level]), name=node.get_name(), message=message, hardware_id="scourwatch"
+    )
+    status.values = [KeyValue(key=str(k), value=str(v)) for k, v in values.items()]
+    arr.status = [status]
+    return arr

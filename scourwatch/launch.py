@@ -1,0 +1,255 @@
+"""The process graph: one process per node through the entry points, watched until the scenario ends.
+
+No `ros2 launch` exists on PyPI; this is the small launcher SPEC §5 asks for. Every child gets
+``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` and the chosen ``ROS_DOMAIN_ID``; stop is SIGINT, then
+SIGTERM, then SIGKILL. The launcher's own small node subscribes to the alerts and modal estimates
+to print alerts as they come and to know when every pass has been processed.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from msgs_schema import contract
+from msgs_schema.runtime import localhost_defaults, stamp_to_seconds
+from scour_sim_node.config import Scenario
+
+
+@dataclass
+class NodeProcess:
+    name: str
+    cmd: list[str]
+    log_path: Path
+    proc: subprocess.Popen[bytes] | None = None
+    log: Any = None
+
+    def start(self, env: dict[str, str]) -> None:
+        self.log = open(self.log_path, "wb")
+        self.proc = subprocess.Popen(
+            self.cmd, env=env, stdout=self.log, stderr=subprocess.STDOUT, start_new_session=True
+        )
+
+    @property
+    def returncode(self) -> int | None:
+        return None if self.proc is None else self.proc.poll()
+
+    def tail(self, n: int = 8) -> str:
+        try:
+            lines = self.log_path.read_text(errors="replace").strip().splitlines()
+        except OSError:
+            return ""
+        return "\n".join(lines[-n:])
+
+
+@dataclass
+class RunResult:
+    alerts: list[dict[str, Any]] = field(default_factory=list)
+    windows: dict[int, dict[str, Any]] = field(default_factory=dict)
+    failed: list[str] = field(default_factory=list)
+    interrupted: bool = False
+    timed_out: bool = False
+    wall_s: float = 0.0
+    stats: dict[str, Any] = field(default_factory=dict)
+
+
+def _entry_point(name: str) -> list[str]:
+    exe = Path(sys.executable).parent / name
+    if exe.exists():
+        return [str(exe)]
+    found = shutil.which(name)
+    if found:
+        return [found]
+    module = {
+        "scour-sim": "scour_sim_node.node",
+        "scour-sensor": "sensor_nodes.node",
+        "scour-locator": "locator_node.node",
+    }
+    return [sys.executable, "-m", module[name]]
+
+
+def node_commands(
+    scenario_path: Path,
+    scenario: Scenario,
+    params_file: Path | None,
+    stats_dir: Path | None,
+    extra: dict[str, list[str]],
+) -> list[tuple[str, list[str]]]:
+    """(name, argv) of every node of the graph, parameters on the ROS command line."""
+    common = ["--params-file", str(params_file)] if params_file else []
+
+    def ros(node: str, params: dict[str, Any]) -> list[str]:
+        args = ["--ros-args", "-r", f"__node:={node}", *common]
+        for k, v in params.items():
+            args += ["-p", f"{k}:={v}"]
+        if stats_dir is not None:
+            args += ["-p", f"stats_file:={stats_dir / (node + '.json')}"]
+        return args + extra.get(node, [])
+
+    out = [
+        (
+            "scour_sim",
+            _entry_point("scour-sim") + ros("scour_sim", {"scenario_file": scenario_path.resolve()}),
+        )
+    ]
+    for k, s in enumerate(contract.SENSORS):
+        params = {
+            "sensor_id": s,
+            "snr": float(scenario.snr[s]),
+            "seed": scenario.seed * 100 + k,
+            "reference_dt": scenario.dt,
+        }
+        out.append((f"scour_sensor_{s}", _entry_point("scour-sensor") + ros(f"scour_sensor_{s}", params)))
+    out.append(
+        (
+            "scour_locator",
+            _entry_point("scour-locator")
+            + ros("scour_locator", {"baseline_passes": scenario.baseline_passes}),
+        )
+    )
+    return out
+
+
+def run_graph(
+    scenario_path: Path,
+    params_file: Path | None = None,
+    domain_id: int = 42,
+    log_dir: Path = Path("out/logs"),
+    stats_dir: Path | None = None,
+    on_alert: Any = None,
+    timeout_s: float | None = None,
+    extra_args: dict[str, list[str]] | None = None,
+) -> RunResult:
+    scenario = Scenario.from_yaml(scenario_path)
+    env = localhost_defaults(domain_id=domain_id)
+    os.environ.update({k: env[k] for k in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID")})
+    log_dir.mkdir(parents=True, exist_ok=True)
+    if stats_dir is not None:
+        stats_dir.mkdir(parents=True, exist_ok=True)
+    nodes = [
+        NodeProcess(name, cmd, log_dir / f"{name}.log")
+        for name, cmd in node_commands(scenario_path, scenario, params_file, stats_dir, extra_args or {})
+    ]
+    simulated = sum(
+        100.0 / (p.speed_kmh / 3.6) + 60.0 / (p.speed_kmh / 3.6) + scenario.free_vibration_s
+        for p in scenario.passes
+    )
+    timeout_s = timeout_s if timeout_s is not None else 120.0 + simulated / 2.0
+
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+    from scour_msgs.msg import ModalEstimates, ScourAlert
+
+    result = RunResult()
+    rclpy.init(args=[])
+    monitor = rclpy.create_node("scourwatch_run")
+
+    def alert_cb(msg: Any) -> None:
+        a = {
+            "pass": int(msg.pass_id),
+            "location": contract.LOCATIONS.get(int(msg.location), "unknown"),
+            "supports": list(msg.supports),
+            "shifts_percent": {m: float(v) for m, v in zip(msg.modes, msg.shifts_percent, strict=False)},
+            "sensors_used": list(msg.sensors_used),
+            "confidence": float(msg.confidence),
+            "stamp": stamp_to_seconds(msg.header.stamp),
+        }
+        if any(x["pass"] == a["pass"] for x in result.alerts):
+            return
+        result.alerts.append(a)
+        if on_alert:
+            on_alert(a)
+
+    def modes_cb(msg: Any) -> None:
+        result.windows[int(msg.pass_id)] = {"ok": bool(msg.window_ok), "reason": msg.reason}
+
+    q = contract.qos_profile
+    monitor.create_subscription(ScourAlert, contract.ALERTS.name, alert_cb, q(contract.ALERTS.qos))
+    monitor.create_subscription(ModalEstimates, contract.MODES.name, modes_cb, q(contract.MODES.qos))
+    t0 = time.monotonic()
+    try:
+        for n in nodes:
+            n.start(env)
+        while True:
+            rclpy.spin_once(monitor, timeout_sec=0.1)
+            for n in nodes:
+                rc = n.returncode
+                if rc is not None and rc != 0 and n.name not in result.failed:
+                    result.failed.append(n.name)
+            if result.failed:
+                break
+            if len(result.windows) >= len(scenario.passes):
+                t_end = time.monotonic() + 0.5  # the last alert may trail its modal estimates
+                while time.monotonic() < t_end:
+                    rclpy.spin_once(monitor, timeout_sec=0.05)
+                break
+            if time.monotonic() - t0 > timeout_s:
+                result.timed_out = True
+                break
+    except (KeyboardInterrupt, ExternalShutdownException):
+        result.interrupted = True
+    finally:
+        result.wall_s = time.monotonic() - t0
+        _stop(nodes)
+        for n in nodes:
+            if (
+                n.returncode not in (0, None, -signal.SIGINT, 130)
+                and n.name not in result.failed
+                and not result.interrupted
+            ):
+                result.failed.append(n.name)
+            if n.log:
+                n.log.close()
+        monitor.destroy_node()
+        rclpy.try_shutdown()
+    if stats_dir is not None:
+        for f in sorted(stats_dir.glob("*.json")):
+            try:
+                result.stats[f.stem] = json.loads(f.read_text())
+            except ValueError:
+                result.stats[f.stem] = {"error": "unreadable"}
+    return result
+
+
+def _stop(nodes: list[NodeProcess], grace_s: float = 5.0) -> None:
+    alive = [n for n in nodes if n.proc is not None and n.proc.poll() is None]
+    for n in alive:
+        assert n.proc is not None
+        try:
+            n.proc.send_signal(signal.SIGINT)
+        except ProcessLookupError:
+            pass
+    deadline = time.monotonic() + grace_s
+    for sig in (signal.SIGTERM, signal.SIGKILL):
+        for n in alive:
+            assert n.proc is not None
+            try:
+                n.proc.wait(timeout=max(0.0, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                pass
+        alive = [n for n in alive if n.proc is not None and n.proc.poll() is None]
+        for n in alive:
+            assert n.proc is not None
+            try:
+                os.killpg(n.proc.pid, sig)
+            except ProcessLookupError:
+                pass
+        deadline = time.monotonic() + 2.0
+
+
+def format_alert(a: dict[str, Any]) -> str:
+    shifts = ", ".join(f"{m} {v:+.2f} %" for m, v in a["shifts_percent"].items() if not math.isnan(v))
+    where = {"lhs": "LHS abutment", "pier": "pier", "rhs": "RHS abutment", "several": "several supports"}
+    return (
+        f"ALERT pass {a['pass']}: scour at {where.get(a['location'], a['location'])} "
+        f"({', '.join(a['supports'])}) — {shifts}; confidence {a['confidence']:.2f}"
+    )
