@@ -39,6 +39,16 @@ class NodeProcess:
             self.cmd, env=env, stdout=self.log, stderr=subprocess.STDOUT, start_new_session=True
         )
 
+    def cpu_seconds(self) -> float | None:
+        """User + system CPU time of the process so far (Linux /proc), s."""
+        if self.proc is None:
+            return None
+        try:
+            fields = Path(f"/proc/{self.proc.pid}/stat").read_text().rsplit(")", 1)[1].split()
+            return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+        except (OSError, IndexError, ValueError):
+            return None
+
     @property
     def returncode(self) -> int | None:
         return None if self.proc is None else self.proc.poll()
@@ -60,6 +70,11 @@ class RunResult:
     timed_out: bool = False
     wall_s: float = 0.0
     stats: dict[str, Any] = field(default_factory=dict)
+    cpu_s: dict[str, float] = field(default_factory=dict)
+    first_block_wall: float | None = None
+    """Monotonic time the first /clock message arrived (data started flowing)."""
+    last_window_wall: float | None = None
+    """Monotonic time the last pass's modal estimates arrived."""
 
 
 def _entry_point(name: str) -> list[str]:
@@ -147,6 +162,7 @@ def run_graph(
 
     import rclpy
     from rclpy.executors import ExternalShutdownException
+    from rosgraph_msgs.msg import Clock
     from scour_msgs.msg import ModalEstimates, ScourAlert
 
     result = RunResult()
@@ -171,10 +187,16 @@ def run_graph(
 
     def modes_cb(msg: Any) -> None:
         result.windows[int(msg.pass_id)] = {"ok": bool(msg.window_ok), "reason": msg.reason}
+        result.last_window_wall = time.monotonic()
+
+    def clock_cb(msg: Any) -> None:
+        if result.first_block_wall is None:
+            result.first_block_wall = time.monotonic()
 
     q = contract.qos_profile
     monitor.create_subscription(ScourAlert, contract.ALERTS.name, alert_cb, q(contract.ALERTS.qos))
     monitor.create_subscription(ModalEstimates, contract.MODES.name, modes_cb, q(contract.MODES.qos))
+    monitor.create_subscription(Clock, contract.CLOCK_TOPIC.name, clock_cb, q(contract.CLOCK_TOPIC.qos))
     t0 = time.monotonic()
     try:
         for n in nodes:
@@ -199,6 +221,10 @@ def run_graph(
         result.interrupted = True
     finally:
         result.wall_s = time.monotonic() - t0
+        for n in nodes:
+            cpu = n.cpu_seconds()
+            if cpu is not None:
+                result.cpu_s[n.name] = cpu
         _stop(nodes)
         for n in nodes:
             if (

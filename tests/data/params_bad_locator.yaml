@@ -1,0 +1,4 @@
+scour_locator:
+  ros__parameters:
+    window_s: 6.0
+    method: bogus

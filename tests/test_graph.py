@@ -1,0 +1,168 @@
+"""The node graph as real processes over DDS on localhost (a unique domain per test)."""
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+DATA = Path(__file__).parent / "data"
+SCOURWATCH = [sys.executable, "-m", "scourwatch"]
+
+rclpy = pytest.importorskip("rclpy", reason="ROS 2 (make install) is needed for graph tests")
+pytest.importorskip("scour_msgs", reason="scour_msgs is built by make install")
+
+_DOMAIN = [60 + os.getpid() % 20]
+
+
+def domain() -> str:
+    """A fresh ROS domain for each graph run, so concurrent runs never hear each other."""
+    _DOMAIN[0] += 1
+    return str(_DOMAIN[0] % 100 + 1)
+
+
+def env() -> dict[str, str]:
+    e = dict(os.environ)
+    e["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    return e
+
+
+def run(
+    tmp_path: Path, scenario: str, *extra: str, timeout: float = 600
+) -> tuple[subprocess.CompletedProcess, list]:
+    alerts = tmp_path / "alerts.json"
+    cmd = [*SCOURWATCH, "run", "--scenario", str(DATA / scenario), "--alerts-json", str(alerts),
+           "--domain-id", domain(), "--log-dir", str(tmp_path / "logs"), "--stats-dir", str(tmp_path / "stats"), *extra]  # fmt: skip
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env())
+    data = json.loads(alerts.read_text()) if alerts.exists() else None
+    return r, data
+
+
+def test_scenarios_a_to_d_are_located_and_healthy_passes_are_not(tmp_path):
+    r, alerts = run(tmp_path, "graph_all_cases.yaml")
+    assert r.returncode == 0, r.stdout + r.stderr
+    by_pass = {a["pass"]: a for a in alerts}
+    assert set(by_pass) == {4, 5, 6, 7}, by_pass
+    assert by_pass[4]["location"] == "lhs" and by_pass[4]["supports"] == ["lhs"]
+    assert by_pass[5]["location"] == "pier" and by_pass[5]["supports"] == ["pier"]
+    assert by_pass[6]["location"] == "rhs" and by_pass[6]["supports"] == ["rhs"]
+    assert by_pass[7]["location"] == "several" and by_pass[7]["supports"] == ["lhs", "pier", "rhs"]
+    for a in alerts:
+        assert set(a) == {"pass", "location", "supports", "shifts_percent", "stamp"}
+        assert set(a["shifts_percent"]) == {"M1", "M4", "M5", "M6"}
+    assert by_pass[5]["shifts_percent"]["M6"] == pytest.approx(-14.4, abs=1.0)
+    assert "ALERT pass 5: scour at pier" in r.stdout
+    # Every block the sim published reached the sensor nodes and, through them, the locator.
+    stats = {p.stem: json.loads(p.read_text()) for p in (tmp_path / "stats").glob("*.json")}
+    published = stats["scour_sim"]["published"]
+    for s, n in published.items():
+        assert stats[f"scour_sensor_{s}"]["received"] == n
+        assert stats["scour_locator"]["received"][s] == n
+    assert stats["scour_locator"]["windows"] == 8
+
+
+def test_healthy_only_scenario_raises_no_alert(tmp_path):
+    r, alerts = run(tmp_path, "graph_healthy.yaml")
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert alerts == []
+    assert "6/6 passes processed, 0 alert(s)" in r.stdout
+
+
+def test_sigint_stops_the_graph_quickly_without_traceback(tmp_path):
+    cmd = [*SCOURWATCH, "run", "--scenario", str(DATA / "graph_healthy.yaml"), "--domain-id", domain(),
+           "--log-dir", str(tmp_path / "logs")]  # fmt: skip
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env())
+    time.sleep(8.0)
+    assert p.poll() is None, p.communicate()
+    t0 = time.monotonic()
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=15)
+    assert time.monotonic() - t0 < 5.0
+    assert p.returncode == 130
+    assert "Traceback" not in out + err
+    logs = "".join(f.read_text() for f in (tmp_path / "logs").glob("*.log"))
+    assert "Traceback" not in logs
+    # No node outlives the launcher.
+    time.sleep(0.5)
+    ps = subprocess.run(["pgrep", "-f", str(tmp_path / "logs")], capture_output=True, text=True)
+    assert ps.stdout.strip() == ""
+
+
+def test_a_failing_node_fails_the_run_and_is_named(tmp_path):
+    r, _ = run(tmp_path, "graph_short.yaml", "--params", str(DATA / "params_bad_locator.yaml"), timeout=300)
+    assert r.returncode == 1
+    assert "scour_locator" in r.stderr and "failed" in r.stderr
+    assert "method = 'bogus'" in (tmp_path / "logs" / "scour_locator.log").read_text()
+
+
+def test_bad_scenario_is_refused_before_anything_starts(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("passes:\n  - {speed_kmh: 30, road_class: Q}\n")
+    r = subprocess.run(
+        [*SCOURWATCH, "run", "--scenario", str(bad)], capture_output=True, text=True, env=env()
+    )
+    assert r.returncode == 2 and r.stderr.count("\n") == 1
+    assert "passes[0]: road_class = 'Q'" in r.stderr
+    r = subprocess.run(
+        [*SCOURWATCH, "run", "--scenario", str(tmp_path / "none.yaml")], capture_output=True, text=True
+    )
+    assert r.returncode == 2 and "cannot read scenario" in r.stderr
+
+
+def _can_make_netns() -> str | None:
+    if os.geteuid() != 0:
+        return "needs root to create a network namespace"
+    if not shutil.which("ip"):
+        return "needs iproute2 (ip)"
+    name = f"swprobe{os.getpid()}"
+    r = subprocess.run(["ip", "netns", "add", name], capture_output=True, text=True)
+    if r.returncode != 0:
+        return f"cannot create a network namespace here: {r.stderr.strip()}"
+    subprocess.run(["ip", "netns", "del", name], capture_output=True)
+    return None
+
+
+def test_nothing_leaves_the_host(tmp_path):
+    """Run a scenario in a fresh namespace with loopback and a dummy link; the link sends nothing."""
+    reason = _can_make_netns()
+    if reason:
+        pytest.skip(reason)
+    ns = f"swtest{os.getpid()}"
+    sh = lambda *a: subprocess.run(
+        ["ip", "netns", "exec", ns, *a], capture_output=True, text=True, check=True
+    )  # noqa: E731
+    subprocess.run(["ip", "netns", "add", ns], check=True)
+    try:
+        sh("ip", "link", "set", "lo", "up")
+        # A non-loopback link with an address (veth pair: this kernel has no dummy driver). IPv6 off,
+        # so the kernel's own neighbour discovery cannot be mistaken for ours.
+        sh("ip", "link", "add", "sw0", "type", "veth", "peer", "name", "sw1")
+        for dev in ("sw0", "sw1"):
+            sh("sysctl", "-qw", f"net.ipv6.conf.{dev}.disable_ipv6=1")
+        sh("ip", "addr", "add", "10.213.7.1/24", "dev", "sw0")
+        sh("ip", "link", "set", "sw0", "up")
+        sh("ip", "link", "set", "sw1", "up")
+
+        def tx_packets(dev: str) -> int:
+            text = sh("cat", "/proc/net/dev").stdout
+            line = next(ln for ln in text.splitlines() if ln.strip().startswith(f"{dev}:"))
+            return int(line.split(":", 1)[1].split()[9])
+
+        before = {d: tx_packets(d) for d in ("sw0", "sw1", "lo")}
+        alerts = tmp_path / "alerts.json"
+        cmd = ["ip", "netns", "exec", ns, *SCOURWATCH, "run", "--scenario", str(DATA / "graph_short.yaml"),
+               "--params", str(DATA / "params_short.yaml"), "--alerts-json", str(alerts), "--domain-id", domain(),
+               "--log-dir", str(tmp_path / "logs")]  # fmt: skip
+        r = subprocess.run(cmd, capture_output=True, text=True, timeout=300, env=env())
+        assert r.returncode == 0, r.stdout + r.stderr
+        assert [a["location"] for a in json.loads(alerts.read_text())] == ["pier"]
+        assert tx_packets("sw0") - before["sw0"] == 0
+        assert tx_packets("sw1") - before["sw1"] == 0
+        assert tx_packets("lo") - before["lo"] > 100  # the graph did talk, over loopback
+    finally:
+        subprocess.run(["ip", "netns", "del", ns], capture_output=True)
