@@ -32,6 +32,8 @@ lint: install
 demo: install
 	$(VENV)/bin/scourwatch modes
 	$(VENV)/bin/scourwatch modes --plot out/plots
+	$(VENV)/bin/scourwatch run --scenario scenarios/default.yaml --params config/params.yaml \
+		--alerts-json out/alerts.json --log-dir out/logs
 
 bench: install
 	$(PY) -m pip install --quiet -e '.[bench]'

@@ -37,7 +37,8 @@ def run(
 ) -> tuple[subprocess.CompletedProcess, list]:
     alerts = tmp_path / "alerts.json"
     cmd = [*SCOURWATCH, "run", "--scenario", str(DATA / scenario), "--alerts-json", str(alerts),
-           "--domain-id", domain(), "--log-dir", str(tmp_path / "logs"), "--stats-dir", str(tmp_path / "stats"), *extra]  # fmt: skip
+           "--domain-id", domain(), "--log-dir", str(tmp_path / "logs"),
+           "--stats-dir", str(tmp_path / "stats"), *extra]  # fmt: skip
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env())
     data = json.loads(alerts.read_text()) if alerts.exists() else None
     return r, data
@@ -133,9 +134,10 @@ def test_nothing_leaves_the_host(tmp_path):
     if reason:
         pytest.skip(reason)
     ns = f"swtest{os.getpid()}"
-    sh = lambda *a: subprocess.run(
-        ["ip", "netns", "exec", ns, *a], capture_output=True, text=True, check=True
-    )  # noqa: E731
+
+    def sh(*a: str) -> subprocess.CompletedProcess:
+        return subprocess.run(["ip", "netns", "exec", ns, *a], capture_output=True, text=True, check=True)
+
     subprocess.run(["ip", "netns", "add", ns], check=True)
     try:
         sh("ip", "link", "set", "lo", "up")
@@ -156,8 +158,8 @@ def test_nothing_leaves_the_host(tmp_path):
         before = {d: tx_packets(d) for d in ("sw0", "sw1", "lo")}
         alerts = tmp_path / "alerts.json"
         cmd = ["ip", "netns", "exec", ns, *SCOURWATCH, "run", "--scenario", str(DATA / "graph_short.yaml"),
-               "--params", str(DATA / "params_short.yaml"), "--alerts-json", str(alerts), "--domain-id", domain(),
-               "--log-dir", str(tmp_path / "logs")]  # fmt: skip
+               "--params", str(DATA / "params_short.yaml"), "--alerts-json", str(alerts),
+               "--domain-id", domain(), "--log-dir", str(tmp_path / "logs")]  # fmt: skip
         r = subprocess.run(cmd, capture_output=True, text=True, timeout=300, env=env())
         assert r.returncode == 0, r.stdout + r.stderr
         assert [a["location"] for a in json.loads(alerts.read_text())] == ["pier"]
