@@ -199,6 +199,47 @@ def bench_opensees(speed_kmh: float, n_steps: int) -> dict[str, object]:
     }
 
 
+def bench_graph(speed_kmh: float = 30.0) -> dict[str, object]:
+    """One pass end to end through every node process (unpaced), zero-loss check, CPU per node."""
+    import tempfile
+
+    try:
+        import rclpy  # noqa: F401
+        import scour_msgs  # noqa: F401
+    except ImportError as exc:
+        return {"available": False, "reason": f"ROS 2 not installed: {exc}"}
+    from scourwatch.launch import run_graph
+
+    tmp = Path(tempfile.mkdtemp(prefix="scourwatch-bench-"))
+    scenario = tmp / "one_pass.yaml"
+    scenario.write_text(
+        f"seed: 5\nfree_vibration_s: 32\nsnr: 10\nbaseline_passes: 1\n"
+        f"passes:\n  - {{speed_kmh: {speed_kmh}, road_class: A}}\n"
+    )
+    params = tmp / "params.yaml"
+    params.write_text("scour_sim:\n  ros__parameters:\n    realtime_factor: 0.0\n")
+    result = run_graph(scenario, params, domain_id=88, log_dir=tmp / "logs", stats_dir=tmp / "stats")
+    if result.failed or result.first_block_wall is None or result.last_window_wall is None:
+        return {"available": True, "failed": result.failed, "logs": str(tmp / "logs")}
+    p = Pass(PassSpec(speed_kmh=speed_kmh, road_class="A", seed=5), sim=SimulationConfig(free_vibration_s=33.0))
+    simulated = p.duration_s
+    wall = result.last_window_wall - result.first_block_wall
+    stats = result.stats
+    published = sum(stats["scour_sim"]["published"].values())
+    received = sum(stats["scour_locator"]["received"].values())
+    sensor_received = sum(v.get("received", 0) for k, v in stats.items() if k.startswith("scour_sensor_"))
+    return {
+        "available": True,
+        "simulated_s": simulated,
+        "wall_s": wall,
+        "realtime_factor": simulated / wall,
+        "blocks_published": published,
+        "blocks_lost": (published - received) + (published - sensor_received),
+        "cpu_s_per_node": result.cpu_s,
+        "startup_s": result.first_block_wall is not None and (result.wall_s - wall),
+    }
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="bench/results.json")
@@ -209,6 +250,7 @@ def main() -> int:
     rows = [bench_vbi(s, args.repeats) for s in (30.0, 60.0, 100.0)]
     crossing = bench_vbi(30.0, args.repeats, crossing_only=True)
     ops = bench_opensees(30.0, args.opensees_steps)
+    graph = bench_graph()
     main_row = rows[0]
     results: dict[str, object] = {
         "vbi_realtime_factor": main_row["realtime_factor"],
@@ -224,6 +266,9 @@ def main() -> int:
         "speedup_vs_opensees": (
             main_row["realtime_factor"] / ops["realtime_factor"] if ops.get("realtime_factor") else None
         ),
+        "graph": graph,
+        "graph_realtime_factor": graph.get("realtime_factor"),
+        "graph_blocks_lost": graph.get("blocks_lost"),
         "machine": machine(),
     }
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
@@ -250,6 +295,15 @@ def main() -> int:
     else:
         print(f"OpenSeesPy: {ops.get('reason', ops)}")
     print(f"setup per scour state (assembly + full eigen + operators): {main_row['setup_s']:.3f} s")
+    if graph.get("realtime_factor"):
+        cpu = ", ".join(f"{k} {v:.1f} s" for k, v in graph["cpu_s_per_node"].items())  # type: ignore[union-attr]
+        print(
+            f"graph, one 30 km/h pass through every node: {graph['simulated_s']:.1f} s simulated in "
+            f"{graph['wall_s']:.2f} s = {graph['realtime_factor']:.0f}× real time, "
+            f"{graph['blocks_lost']} of {graph['blocks_published']} blocks lost; CPU: {cpu}"
+        )
+    else:
+        print(f"graph: not measured ({graph})")
     print(f"wrote {args.out}")
     return 0
 
