@@ -221,7 +221,9 @@ def bench_graph(speed_kmh: float = 30.0) -> dict[str, object]:
     result = run_graph(scenario, params, domain_id=88, log_dir=tmp / "logs", stats_dir=tmp / "stats")
     if result.failed or result.first_block_wall is None or result.last_window_wall is None:
         return {"available": True, "failed": result.failed, "logs": str(tmp / "logs")}
-    p = Pass(PassSpec(speed_kmh=speed_kmh, road_class="A", seed=5), sim=SimulationConfig(free_vibration_s=33.0))
+    p = Pass(
+        PassSpec(speed_kmh=speed_kmh, road_class="A", seed=5), sim=SimulationConfig(free_vibration_s=33.0)
+    )
     simulated = p.duration_s
     wall = result.last_window_wall - result.first_block_wall
     stats = result.stats
