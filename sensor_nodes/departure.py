@@ -10,8 +10,10 @@ is on the deck it keeps shaking the deck modes (3–40 Hz band); after it has le
 * departed: no high-pass sample above ``hf_k`` σ for ``quiet_s`` *and* the band envelope back below
   ``band_ratio`` × floor — a lull in the road's high-frequency input mid-span does not qualify,
   because the deck modes are still being driven;
-* dated at the last high-pass exceedance: the ring-down of the rear axle's exit impulse, which
-  ends a few tens of ms after it (never before).
+* dated at the end of the exit impulse's ring-down, measured against the impulse itself: the
+  last high-pass sample above ``ring_fraction`` of the final burst's peak (and above ``hf_k`` σ),
+  a few tens of ms after the rear axle left — never before, and not later at high SNR just
+  because the noise floor is lower.
 
 It never looks at ground truth. ``DepartureDetector.feed`` is streaming (any block size).
 """
@@ -35,9 +37,14 @@ class DepartureConfig:
     band_ratio: float = 2.5
     hf_k: float = 6.0
     quiet_s: float = 1.0
+    ring_fraction: float = 0.1
+    history_s: float = 12.0
 
     def __post_init__(self) -> None:
-        for name in ("highpass_hz", "envelope_s", "floor_s", "arm_ratio", "band_ratio", "hf_k", "quiet_s"):
+        for name in (
+            "highpass_hz", "envelope_s", "floor_s", "arm_ratio", "band_ratio", "hf_k", "quiet_s", "ring_fraction",
+            "history_s",
+        ):  # fmt: skip
             v = getattr(self, name)
             if not (np.isfinite(v) and v > 0):
                 raise ValueError(f"departure.{name} = {v}: must be positive")
@@ -79,11 +86,22 @@ class DepartureDetector:
         self._last_hf: int | None = None
         self._peak_ratio = 0.0
         self._next = 0
+        self._hist = np.zeros(max(1, round(c.history_s * self.fs)))  # ring buffer of |high-pass|
         self.event: DepartureEvent | None = None
 
     def feed(self, samples: NDArray[np.float64], first_index: int) -> DepartureEvent | None:
-        """Process a block; returns the departure event once, when it is detected."""
+        """Process a block (any size); returns the departure event once, when it is detected."""
         x = np.asarray(samples, dtype=np.float64)
+        chunk = max(1, round(self.fs))  # history must still hold the final burst when dating it
+        if x.size > chunk:
+            for k in range(0, x.size, chunk):
+                ev = self.feed(x[k : k + chunk], first_index + k)
+                if ev is not None or self.event is not None:
+                    return ev
+            return None
+        return self._feed(x, first_index)
+
+    def _feed(self, x: NDArray[np.float64], first_index: int) -> DepartureEvent | None:
         if self.event is not None or x.size == 0:
             return None
         if first_index != self._next:
@@ -92,6 +110,7 @@ class DepartureDetector:
             raise ValueError(f"non-finite samples in the block starting at {first_index}")
         self._next = first_index + x.size
         hp, self._hp_zi = scipy.signal.sosfilt(self._hp, x, zi=self._hp_zi)
+        self._remember(first_index, np.abs(hp))
         bp, self._bp_zi = scipy.signal.sosfilt(self._bp, x, zi=self._bp_zi)
         sq = np.concatenate([self._tail, bp**2])
         csum = np.concatenate([[0.0], np.cumsum(sq)])
@@ -120,23 +139,41 @@ class DepartureDetector:
                 return None
             self._armed = True
             hp, ratio, idx = hp[over[0] :], ratio[over[0] :], idx[over[0] :]
-        self._peak_ratio = max(self._peak_ratio, float(ratio.max(initial=0.0)))
-        loud = np.flatnonzero(np.abs(hp) > self.cfg.hf_k * self.hf_sigma)
-        if loud.size:
-            self._last_hf = int(idx[loud[-1]])
-        if self._last_hf is None:
-            return None
+        # For every sample: the last loud (> hf_k σ) sample at or before it, -1 for none yet.
+        loud = np.abs(hp) > self.cfg.hf_k * self.hf_sigma
+        last_loud = np.maximum.accumulate(np.where(loud, idx, -1))
+        if self._last_hf is not None:
+            last_loud = np.maximum(last_loud, self._last_hf)
         n_quiet = round(self.cfg.quiet_s * self.fs)
-        ok = (idx - self._last_hf >= n_quiet) & (ratio < self.cfg.band_ratio)
-        # A sample only counts once every later loud sample is behind it.
-        if loud.size:
-            ok &= idx > idx[loud[-1]]
+        ok = (last_loud >= 0) & (idx - last_loud >= n_quiet) & (ratio < self.cfg.band_ratio)
         hit = np.flatnonzero(ok)
+        upto = hit[0] + 1 if hit.size else idx.size
+        self._peak_ratio = max(self._peak_ratio, float(ratio[:upto].max(initial=0.0)))
+        if last_loud.size and last_loud[upto - 1] >= 0:
+            self._last_hf = int(last_loud[upto - 1])
         if hit.size == 0:
             return None
+        assert self._last_hf is not None
         confidence = float(np.clip(1.0 - self.cfg.arm_ratio / max(self._peak_ratio, 1e-30), 0.0, 1.0))
-        self.event = DepartureEvent(self._last_hf, int(idx[hit[0]]), confidence)
+        self.event = DepartureEvent(self._date(self._last_hf), int(idx[hit[0]]), confidence)
         return self.event
+
+    def _remember(self, first_index: int, values: NDArray[np.float64]) -> None:
+        n = self._hist.size
+        pos = (first_index + np.arange(values.size)) % n
+        self._hist[pos[-n:]] = values[-n:]
+
+    def _date(self, last_loud: int) -> int:
+        """The end of the final burst's ring-down, relative to the burst's own peak."""
+        assert self.hf_sigma is not None
+        n = self._hist.size
+        span = round(0.5 * self.fs)
+        lo = last_loud - span
+        if self._next - lo > n or lo < 0:
+            return last_loud  # the burst has left the history: the noise-relative estimate stands
+        seg = self._hist[np.arange(lo, last_loud + 1) % n]
+        threshold = max(self.cfg.hf_k * self.hf_sigma, self.cfg.ring_fraction * float(seg.max()))
+        return lo + int(np.flatnonzero(seg > threshold)[-1])
 
 
 def detect_departure(
