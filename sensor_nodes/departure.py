@@ -41,10 +41,8 @@ class DepartureConfig:
     history_s: float = 12.0
 
     def __post_init__(self) -> None:
-        for name in (
-            "highpass_hz", "envelope_s", "floor_s", "arm_ratio", "band_ratio", "hf_k", "quiet_s", "ring_fraction",
-            "history_s",
-        ):  # fmt: skip
+        names = ("highpass_hz", "envelope_s", "floor_s", "arm_ratio", "band_ratio", "hf_k", "quiet_s")
+        for name in (*names, "ring_fraction", "history_s"):
             v = getattr(self, name)
             if not (np.isfinite(v) and v > 0):
                 raise ValueError(f"departure.{name} = {v}: must be positive")
