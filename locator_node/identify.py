@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 @dataclass(frozen=True)
 class Pole:
     frequency_hz: float
+    """Undamped natural frequency |s|/2π of the pole s = ln(z)·fs, Hz."""
     damping_ratio: float
     amplitude: float
     """|residue| of this pole in the (decimated) signal, in signal units."""
@@ -69,11 +70,16 @@ def matrix_pencil(x: NDArray[np.float64], fs: float, order: int = 16) -> tuple[l
     poles = []
     for zi, ri in zip(z, res, strict=True):
         s_ = np.log(zi) * fs
-        w = abs(s_)
-        f = abs(s_.imag) / (2 * math.pi)
+        w = abs(s_)  # undamped natural frequency |s|, comparable with the FE eigenvalue
         if s_.imag <= 0 or w == 0:
             continue
-        poles.append(Pole(frequency_hz=f, damping_ratio=float(-s_.real / w), amplitude=float(2 * abs(ri))))
+        poles.append(
+            Pole(
+                frequency_hz=w / (2 * math.pi),
+                damping_ratio=float(-s_.real / w),
+                amplitude=float(2 * abs(ri)),
+            )
+        )
     return poles, explained
 
 

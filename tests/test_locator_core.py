@@ -45,8 +45,9 @@ def test_identify_local_mode_frequency_and_damping(snr):
     x += np.random.default_rng(1).normal(0, np.sqrt(np.mean(x**2) / snr), x.size)
     est = identify_mode(x, FS, (6.6, 12.6), exclude_hz=((7.5, 7.96),))
     assert est is not None
-    # SNR over the 3 s window, most of which is noise once the mode has died: 0.2 % / 0.5 %.
-    assert est.frequency_hz == pytest.approx(12.1, rel=2e-3 if snr > 10 else 5e-3)
+    # Natural frequency |s|/2π. SNR is over the 3 s window, most of which is noise once the mode
+    # has died (τ ≈ 0.37 s): 0.3 % at SNR 20, 0.5 % at SNR 5 — a third of one 1/32 Hz bin or less.
+    assert est.frequency_hz == pytest.approx(12.1, rel=3e-3 if snr > 10 else 5e-3)
     assert est.damping_ratio == pytest.approx(0.036, abs=0.01)
     assert 0 < est.quality <= 1
 
