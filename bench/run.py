@@ -227,9 +227,10 @@ def bench_graph(speed_kmh: float = 30.0) -> dict[str, object]:
     simulated = p.duration_s
     wall = result.last_window_wall - result.first_block_wall
     stats = result.stats
-    published = sum(stats["scour_sim"]["published"].values())
-    received = sum(stats["scour_locator"]["received"].values())
-    sensor_received = sum(v.get("received", 0) for k, v in stats.items() if k.startswith("scour_sensor_"))
+    raw = [f"/bridge/raw/{s}" for s in ("S1", "S2", "S3", "S4")]
+    published = sum(stats["scour_sim"]["published"][t] for t in raw)
+    received = sum(stats["scour_locator"]["received"].get(t.replace("raw", "sensor"), 0) for t in raw)
+    sensor_received = sum(stats[f"scour_sensor_{t[-2:]}"]["received"].get(t, 0) for t in raw)
     return {
         "available": True,
         "simulated_s": simulated,

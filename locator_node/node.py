@@ -3,7 +3,6 @@ M4, M5, M6 against a baseline and publishes modal estimates and scour-location a
 
 from __future__ import annotations
 
-import json
 import statistics
 import sys
 from dataclasses import dataclass, field
@@ -12,13 +11,13 @@ from typing import Any
 
 import numpy as np
 from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.node import Node
 
 from locator_node.baseline import Baseline
 from locator_node.locate import Locator, LocatorConfig
 from locator_node.window import SensorBuffer, WindowError
 from msgs_schema import contract
-from msgs_schema.runtime import diagnostic_array, seconds_to_stamp, spin_node, stamp_to_seconds
+from msgs_schema.node_base import ScourNode
+from msgs_schema.runtime import seconds_to_stamp, spin_node, stamp_to_seconds
 from scour_sim_node.config import BridgeConfig
 from scour_sim_node.fem.bridge import assemble
 from scour_sim_node.fem.modes import summarise
@@ -36,7 +35,7 @@ class PassState:
     done: bool = False
 
 
-class LocatorNode(Node):
+class LocatorNode(ScourNode):
     def __init__(self) -> None:
         super().__init__("scour_locator")
         d = self.declare_parameter
@@ -56,11 +55,9 @@ class LocatorNode(Node):
             2.0,
             ParameterDescriptor(description="wait this long for the other sensors' departures"),
         )
-        d("stats_file", "", ParameterDescriptor(description="write message counts here at shutdown"))
         p = self.get_parameter
         self.window_s = float(p("window_s").value)
         self.grace_s = float(p("departure_grace_s").value)
-        self.stats_file = str(p("stats_file").value)
         self.save_baseline = str(p("save_baseline_file").value)
         baseline = None
         bfile = str(p("baseline_file").value)
@@ -95,13 +92,8 @@ class LocatorNode(Node):
             )
         self.modes_pub = self.create_publisher(ModalEstimates, contract.MODES.name, q(contract.MODES.qos))
         self.alert_pub = self.create_publisher(ScourAlert, contract.ALERTS.name, q(contract.ALERTS.qos))
-        self.diag_pub = self.create_publisher(
-            contract.message_type(contract.DIAGNOSTICS.type),
-            contract.DIAGNOSTICS.name,
-            q(contract.DIAGNOSTICS.qos),
-        )
         self.passes: dict[int, PassState] = {}
-        self.received = {s: 0 for s in contract.SENSORS}
+        self.blocks = {s: 0 for s in contract.SENSORS}
         self.windows_done = 0
         self.alerts = 0
         self.last_problem = ""
@@ -116,9 +108,10 @@ class LocatorNode(Node):
 
     def on_block(self, msg: Any) -> None:
         s = msg.sensor_id
-        if s not in self.received:
+        if s not in self.blocks:
             return
-        self.received[s] += 1
+        self.blocks[s] += 1
+        self.received[contract.sensor(s).name] += 1
         st = self._pass(msg.pass_id)
         if st.done:
             return
@@ -192,7 +185,7 @@ class LocatorNode(Node):
             m.frequency_hz, m.damping_ratio, m.quality = e.frequency_hz, e.damping_ratio, e.quality
             m.shift_percent, m.valid = e.shift_percent, e.valid
             msg.estimates.append(m)
-        self.modes_pub.publish(msg)
+        self.publish(self.modes_pub, msg)
         if result.learning and not self.locator.learning() and self.save_baseline:
             self.locator.baseline.save(self.save_baseline)
             self.get_logger().info(f"baseline learnt and saved to {self.save_baseline}")
@@ -207,7 +200,7 @@ class LocatorNode(Node):
             alert.sensors_used = list(result.sensors_used)
             alert.confidence = result.confidence
             alert.window_start_s, alert.window_end_s = t_start, t_end
-            self.alert_pub.publish(alert)
+            self.publish(self.alert_pub, alert)
             self.alerts += 1
             shifts = ", ".join(f"{k} {v:+.2f} %" for k, v in result.shifts_percent.items())
             self.get_logger().warning(f"pass {pass_id}: SCOUR at {result.location} ({shifts})")
@@ -227,7 +220,7 @@ class LocatorNode(Node):
         msg.window_start_s, msg.window_end_s = t_start, t_start + n / st.fs
         msg.window_ok = False
         msg.reason = reason
-        self.modes_pub.publish(msg)
+        self.publish(self.modes_pub, msg)
         self.windows_done += 1
 
     def on_timer(self) -> None:
@@ -235,17 +228,12 @@ class LocatorNode(Node):
             "windows": self.windows_done,
             "alerts": self.alerts,
             "baseline": "learning" if self.locator.learning() else "ready",
-            **{f"blocks_{s}": c for s, c in self.received.items()},
+            **{f"blocks_{s}": c for s, c in self.blocks.items()},
         }
-        self.diag_pub.publish(
-            diagnostic_array(self, 1 if self.last_problem else 0, self.last_problem or "ok", values)
-        )
+        self.publish_diagnostics(1 if self.last_problem else 0, self.last_problem or "ok", values)
 
-    def on_shutdown(self) -> None:
-        if self.stats_file:
-            Path(self.stats_file).write_text(
-                json.dumps({"node": "scour_locator", "received": self.received, "windows": self.windows_done})
-            )
+    def stats(self) -> dict[str, Any]:
+        return {**super().stats(), "blocks": dict(self.blocks), "windows": self.windows_done}
 
 
 def main(args: Any = None) -> int:

@@ -1,24 +1,22 @@
 """scour-sim: plays a scenario's passes through the VBI core and publishes the raw sensor blocks.
 
 Thin: parameters and messages only; the physics is scour_sim_node.vbi. Publishing is paced to at
-most ``realtime_factor`` × real time and starts only once every raw and sensor topic has its
-subscribers, so nothing is lost to a late joiner.
+most ``realtime_factor`` × real time and starts only once every raw, sensor and departure topic has
+its subscribers, so nothing is lost to a late joiner.
 """
 
 from __future__ import annotations
 
-import json
 import sys
 import time
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.node import Node
 
 from msgs_schema import contract
-from msgs_schema.runtime import diagnostic_array, seconds_to_stamp, spin_node
+from msgs_schema.node_base import ScourNode
+from msgs_schema.runtime import seconds_to_stamp, spin_node
 from scour_sim_node.config import BridgeConfig, Scenario, SimulationConfig
 from scour_sim_node.vbi import Pass
 
@@ -27,29 +25,21 @@ TAIL_S = 1.0
 starts at a (slightly late) detected departure still fits inside the pass."""
 
 
-class ScourSimNode(Node):
+def _describe(text: str) -> ParameterDescriptor:
+    return ParameterDescriptor(description=text)
+
+
+class ScourSimNode(ScourNode):
     def __init__(self) -> None:
         super().__init__("scour_sim")
         d = self.declare_parameter
-        d("scenario_file", "", ParameterDescriptor(description="scenario YAML (see scenarios/default.yaml)"))
-        d("bridge_config", "", ParameterDescriptor(description="bridge model YAML; empty = SPEC defaults"))
-        d("block_size", 250, ParameterDescriptor(description="samples per published block"))
-        d(
-            "realtime_factor",
-            40.0,
-            ParameterDescriptor(description="publish at most this × real time (0 = no limit)"),
-        )
-        d(
-            "wait_for_subscribers_s",
-            60.0,
-            ParameterDescriptor(description="give up if the graph is not up by then"),
-        )
-        d(
-            "subscribers_per_sensor_topic",
-            1,
-            ParameterDescriptor(description="locators/recorders to wait for"),
-        )
-        d("stats_file", "", ParameterDescriptor(description="write published-message counts here at the end"))
+        d("scenario_file", "", _describe("scenario YAML (see scenarios/default.yaml)"))
+        d("bridge_config", "", _describe("bridge model YAML; empty = SPEC defaults"))
+        d("block_size", 250, _describe("samples per published block"))
+        d("realtime_factor", 40.0, _describe("publish at most this × real time (0 = no limit)"))
+        d("wait_for_subscribers_s", 60.0, _describe("give up if the graph is not up by then"))
+        d("subscribers_per_raw_topic", 1, _describe("sensor nodes + recorders to wait for on raw topics"))
+        d("subscribers_per_sensor_topic", 1, _describe("locators + recorders to wait for on sensor topics"))
         p = self.get_parameter
         path = str(p("scenario_file").value)
         if not path:
@@ -62,8 +52,8 @@ class ScourSimNode(Node):
             raise ValueError(f"block_size = {self.block_size}: must be ≥ 1")
         self.rtf = float(p("realtime_factor").value)
         self.wait_s = float(p("wait_for_subscribers_s").value)
+        self.n_raw = int(p("subscribers_per_raw_topic").value)
         self.n_sub = int(p("subscribers_per_sensor_topic").value)
-        self.stats_file = str(p("stats_file").value)
         base = self.scenario.simulation
         self.sim = SimulationConfig(dt=base.dt, free_vibration_s=base.free_vibration_s + TAIL_S)
         self.sensors = [s.name for s in self.sim.sensors]
@@ -79,38 +69,40 @@ class ScourSimNode(Node):
         }
         self.clock_pub = self.create_publisher(Clock, contract.CLOCK_TOPIC.name, q(contract.CLOCK_TOPIC.qos))
         self.truth_pub = self.create_publisher(PassTruth, contract.TRUTH.name, q(contract.TRUTH.qos))
-        self.diag_pub = self.create_publisher(
-            contract.message_type(contract.DIAGNOSTICS.type),
-            contract.DIAGNOSTICS.name,
-            q(contract.DIAGNOSTICS.qos),
-        )
-        self.published = {s: 0 for s in self.sensors}
         self.get_logger().info(
             f"scenario {path}: {len(self.scenario.passes)} passes, dt {self.sim.dt} s, "
             f"blocks of {self.block_size}"
         )
 
     def _wait_for_graph(self) -> None:
+        need = [(contract.raw(s).name, self.n_raw) for s in self.sensors]
+        need += [(contract.sensor(s).name, self.n_sub) for s in self.sensors]
+        need += [(contract.departure(s).name, self.n_sub) for s in self.sensors]
         t0 = time.monotonic()
         while True:
-            missing = [
-                t for s in self.sensors for t in (contract.raw(s).name,) if self.count_subscribers(t) < 1
-            ]
-            missing += [
-                contract.sensor(s).name
-                for s in self.sensors
-                if self.count_subscribers(contract.sensor(s).name) < self.n_sub
-            ]
-            missing += [
-                contract.departure(s).name
-                for s in self.sensors
-                if self.count_subscribers(contract.departure(s).name) < self.n_sub
-            ]
+            missing = [t for t, n in need if self.count_subscribers(t) < n]
             if not missing:
                 return
             if time.monotonic() - t0 > self.wait_s:
-                raise TimeoutError(f"no subscriber on {missing[0]} after {self.wait_s:g} s")
+                raise TimeoutError(f"too few subscribers on {missing[0]} after {self.wait_s:g} s")
             time.sleep(0.05)
+
+    def _truth(self, pass_id: int, p: Pass, t_offset: float) -> Any:
+        spec = p.spec
+        truth = self._PassTruth()
+        truth.header.stamp = seconds_to_stamp(t_offset)
+        truth.pass_id = pass_id
+        truth.speed_kmh, truth.road_class, truth.seed = spec.speed_kmh, spec.road_class, spec.seed
+        truth.scour_lhs_m, truth.scour_pier_m, truth.scour_rhs_m = (
+            spec.scour.lhs,
+            spec.scour.pier,
+            spec.scour.rhs,
+        )
+        truth.front_enters_s = p.times["front_enters_s"]
+        truth.rear_leaves_s = p.departure_time
+        truth.n_samples = p.n_samples
+        truth.sample_rate_hz = 1.0 / self.sim.dt
+        return truth
 
     def run(self) -> int:
         self._wait_for_graph()
@@ -119,20 +111,7 @@ class ScourSimNode(Node):
         wall0 = time.monotonic()
         for pass_id, spec in enumerate(self.scenario.passes):
             p = Pass(spec, bridge=self.bridge, sim=self.sim)
-            truth = self._PassTruth()
-            truth.header.stamp = seconds_to_stamp(t_offset)
-            truth.pass_id = pass_id
-            truth.speed_kmh, truth.road_class, truth.seed = spec.speed_kmh, spec.road_class, spec.seed
-            truth.scour_lhs_m, truth.scour_pier_m, truth.scour_rhs_m = (
-                spec.scour.lhs,
-                spec.scour.pier,
-                spec.scour.rhs,
-            )
-            truth.front_enters_s = p.times["front_enters_s"]
-            truth.rear_leaves_s = p.departure_time
-            truth.n_samples = p.n_samples
-            truth.sample_rate_hz = 1.0 / self.sim.dt
-            self.truth_pub.publish(truth)
+            self.publish(self.truth_pub, self._truth(pass_id, p, t_offset))
             self.get_logger().info(
                 f"pass {pass_id}: {spec.speed_kmh:g} km/h, road {spec.road_class}, "
                 f"scour {spec.scour.as_dict()}"
@@ -149,31 +128,20 @@ class ScourSimNode(Node):
                     msg.first_index = block.start
                     msg.sample_rate_hz = 1.0 / self.sim.dt
                     msg.accel = np.ascontiguousarray(block.accel[:, j])
-                    self.raw_pub[s].publish(msg)
-                    self.published[s] += 1
+                    self.publish(self.raw_pub[s], msg)
                 clock = self._Clock()
                 clock.clock = stamp
-                self.clock_pub.publish(clock)
+                self.publish(self.clock_pub, clock)
                 if self.rtf > 0:
                     ahead = (t_first + len(block) * self.sim.dt) / self.rtf - (time.monotonic() - wall0)
                     if ahead > 0:
                         time.sleep(ahead)
             t_offset += p.duration_s + self.sim.dt
-            self.diag_pub.publish(
-                diagnostic_array(
-                    self,
-                    0,
-                    "ok",
-                    {"passes_done": pass_id + 1, **{f"published_{k}": v for k, v in self.published.items()}},
-                )
-            )
-        self.get_logger().info(f"scenario done: {sum(self.published.values())} blocks published")
+            self.publish_diagnostics(0, "ok", {"passes_done": pass_id + 1})
+        blocks = sum(self.published[contract.raw(s).name] for s in self.sensors)
+        self.get_logger().info(f"scenario done: {blocks} blocks published")
         time.sleep(0.5)  # reliable delivery of the last blocks before the publishers go away
         return 0
-
-    def on_shutdown(self) -> None:
-        if self.stats_file:
-            Path(self.stats_file).write_text(json.dumps({"node": "scour_sim", "published": self.published}))
 
 
 def main(args: Any = None) -> int:

@@ -3,23 +3,21 @@ its own (noisy) signal that the vehicle has left the bridge. Never reads ground 
 
 from __future__ import annotations
 
-import json
 import sys
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.node import Node
 
 from msgs_schema import contract
-from msgs_schema.runtime import diagnostic_array, seconds_to_stamp, spin_node, stamp_to_seconds
+from msgs_schema.node_base import ScourNode
+from msgs_schema.runtime import seconds_to_stamp, spin_node, stamp_to_seconds
 from scour_sim_node.config import SimulationConfig
 from sensor_nodes.departure import DepartureDetector
 from sensor_nodes.noise import NoiseSource, noise_sigma, reference_power
 
 
-class SensorNode(Node):
+class SensorNode(ScourNode):
     def __init__(self) -> None:
         super().__init__("scour_sensor")
         d = self.declare_parameter
@@ -35,7 +33,6 @@ class SensorNode(Node):
             0.001,
             ParameterDescriptor(description="dt of the reference pass that calibrates the SNR"),
         )
-        d("stats_file", "", ParameterDescriptor(description="write message counts here at shutdown"))
         p = self.get_parameter
         self.sensor_id = str(p("sensor_id").value)
         if self.sensor_id not in contract.SENSORS:
@@ -44,7 +41,6 @@ class SensorNode(Node):
         power = reference_power(SimulationConfig(dt=float(p("reference_dt").value)))[self.sensor_id]
         self.sigma = noise_sigma(snr, power)
         self.noise = NoiseSource(self.sigma, int(p("seed").value))
-        self.stats_file = str(p("stats_file").value)
 
         from scour_msgs.msg import AccelBlock, Departure
 
@@ -57,27 +53,19 @@ class SensorNode(Node):
         )
         self.pub = self.create_publisher(AccelBlock, t_out.name, q(t_out.qos))
         self.dep_pub = self.create_publisher(Departure, t_dep.name, q(t_dep.qos))
-        self.diag_pub = self.create_publisher(
-            contract.message_type(contract.DIAGNOSTICS.type),
-            contract.DIAGNOSTICS.name,
-            q(contract.DIAGNOSTICS.qos),
-        )
         self.sub = self.create_subscription(AccelBlock, t_in.name, self.on_block, q(t_in.qos))
         self.detectors: dict[int, DepartureDetector] = {}
-        self.received = 0
-        self.published = 0
         self.departures = 0
         self.problems: list[str] = []
         self.create_timer(1.0, self.on_timer)
         self.get_logger().info(f"{self.sensor_id}: SNR {snr:g} → noise σ {self.sigma:.3e} m/s²")
 
     def on_block(self, msg: Any) -> None:
-        self.received += 1
+        self.received[self.sub.topic_name] += 1
         x = np.asarray(msg.accel, dtype=np.float64)
         noisy = self.noise.add(x)
         msg.accel = noisy
-        self.pub.publish(msg)
-        self.published += 1
+        self.publish(self.pub, msg)
         det = self.detectors.get(msg.pass_id)
         if det is None:
             det = self.detectors[msg.pass_id] = DepartureDetector(msg.sample_rate_hz)
@@ -101,7 +89,7 @@ class SensorNode(Node):
         dep.departure_time_s = event.sample_index / msg.sample_rate_hz
         dep.sample_index = event.sample_index
         dep.confidence = event.confidence
-        self.dep_pub.publish(dep)
+        self.publish(self.dep_pub, dep)
         self.departures += 1
         self.get_logger().info(
             f"pass {msg.pass_id}: departure at {dep.departure_time_s:.3f} s "
@@ -109,32 +97,11 @@ class SensorNode(Node):
         )
 
     def on_timer(self) -> None:
-        level = 1 if self.problems else 0
-        self.diag_pub.publish(
-            diagnostic_array(
-                self,
-                level,
-                self.problems[-1] if self.problems else "ok",
-                {
-                    "sensor": self.sensor_id,
-                    "received": self.received,
-                    "departures": self.departures,
-                    "noise_sigma": self.sigma,
-                },
-            )
+        values = {"sensor": self.sensor_id, "departures": self.departures, "noise_sigma": self.sigma}
+        values["blocks"] = self.received[self.sub.topic_name]
+        self.publish_diagnostics(
+            1 if self.problems else 0, self.problems[-1] if self.problems else "ok", values
         )
-
-    def on_shutdown(self) -> None:
-        if self.stats_file:
-            Path(self.stats_file).write_text(
-                json.dumps(
-                    {
-                        "node": f"sensor_{self.sensor_id}",
-                        "received": self.received,
-                        "published": self.published,
-                    }
-                )
-            )
 
 
 class _Dead:

@@ -60,10 +60,13 @@ def test_scenarios_a_to_d_are_located_and_healthy_passes_are_not(tmp_path):
     assert "ALERT pass 5: scour at pier" in r.stdout
     # Every block the sim published reached the sensor nodes and, through them, the locator.
     stats = {p.stem: json.loads(p.read_text()) for p in (tmp_path / "stats").glob("*.json")}
-    published = stats["scour_sim"]["published"]
-    for s, n in published.items():
-        assert stats[f"scour_sensor_{s}"]["received"] == n
-        assert stats["scour_locator"]["received"][s] == n
+    sim = stats["scour_sim"]["published"]
+    for s in ("S1", "S2", "S3", "S4"):
+        n = sim[f"/bridge/raw/{s}"]
+        assert n > 0
+        assert stats[f"scour_sensor_{s}"]["received"][f"/bridge/raw/{s}"] == n
+        assert stats[f"scour_sensor_{s}"]["published"][f"/bridge/sensor/{s}"] == n
+        assert stats["scour_locator"]["received"][f"/bridge/sensor/{s}"] == n
     assert stats["scour_locator"]["windows"] == 8
 
 
