@@ -9,15 +9,15 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export ROS_DOMAIN_ID ?= 42
 export MPLBACKEND ?= Agg
 
-.PHONY: install test demo lint bench clean
+.PHONY: install test demo lint bench sample-bag clean
 
 install: $(STAMP)
+	@$(PY) -m msgs_schema.build_interfaces
 
 $(STAMP): pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e '.[test,ros]'
-	$(PY) -m msgs_schema.build_interfaces
 	@rm -f $(VENV)/.installed-*
 	@touch $@
 
@@ -38,6 +38,12 @@ demo: install
 bench: install
 	$(PY) -m pip install --quiet -e '.[bench]'
 	$(PY) bench/run.py --out bench/results.json
+
+sample-bag: install
+	rm -rf bags/sample
+	$(VENV)/bin/scourwatch run --scenario bags/sample_scenario.yaml --params bags/sample_params.yaml \
+		--bag bags/sample --log-dir out/logs-sample
+	$(VENV)/bin/scourwatch bag info bags/sample
 
 clean:
 	rm -rf $(VENV) out build *.egg-info .pytest_cache .mypy_cache .ruff_cache

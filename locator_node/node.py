@@ -28,7 +28,8 @@ LOCATION_CODE = {v: k for k, v in contract.LOCATIONS.items()}
 @dataclass
 class PassState:
     buffers: dict[str, SensorBuffer] = field(default_factory=dict)
-    departures: dict[str, int] = field(default_factory=dict)
+    departures: dict[str, tuple[int, int]] = field(default_factory=dict)
+    """sensor → (departure sample index, index at which it was detected)."""
     t0: float = 0.0
     """Sim time of the pass's sample 0, s."""
     fs: float = 1000.0
@@ -129,7 +130,7 @@ class LocatorNode(ScourNode):
     def on_departure(self, msg: Any) -> None:
         st = self._pass(msg.pass_id)
         if not st.done:
-            st.departures[msg.sensor_id] = int(msg.sample_index)
+            st.departures[msg.sensor_id] = (int(msg.sample_index), int(msg.detected_at_index))
             self._try_process(msg.pass_id, st)
 
     # -- processing -----------------------------------------------------------------------
@@ -140,13 +141,19 @@ class LocatorNode(ScourNode):
                 self._publish_bad(pass_id, st, 0, 0, "no departure detected by any sensor")
             return
         n = round(self.window_s * st.fs)
-        all_in = len(st.departures) == len(contract.SENSORS)
-        first = min(st.departures.values())
+        # Departures detected within departure_grace_s of the first detection count; the decision
+        # waits until every sensor's data is a further second past that, so a departure message
+        # (published before those blocks) cannot still be on its way: the same data always gives
+        # the same window, live or replayed, whatever the timing.
+        first_detected = min(d for _, d in st.departures.values())
+        bound = first_detected + round(self.grace_s * st.fs)
         ends = [b.end_index for b in st.buffers.values()] or [0]
-        if not all_in and not final and min(ends) < first + round(self.grace_s * st.fs):
+        settled = len(st.buffers) == len(contract.SENSORS) and min(ends) >= bound + round(st.fs)
+        if not (settled or final):
             return
-        start = int(statistics.median(st.departures.values()))
-        if not final and (len(st.buffers) < len(contract.SENSORS) or min(ends) < start + n):
+        used = [i for i, d in st.departures.values() if d <= bound]
+        start = int(statistics.median(used))
+        if not final and min(ends) < start + n:
             return
         st.done = True
         windows: dict[str, np.ndarray] = {}

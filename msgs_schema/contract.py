@@ -24,7 +24,9 @@ BLOCKS = Qos("reliable", "volatile", 1000)
 """Sample blocks: reliable keep-last 1000 (SPEC §5: lossless to ~2k msg/s; keep-all fails under load)."""
 LATCHED = Qos("reliable", "transient_local", 100)
 """Events a late subscriber must still get: departures, alerts, ground truth."""
-CLOCK = Qos("best_effort", "volatile", 10)
+CLOCK = Qos("reliable", "volatile", 100)
+"""/clock is published reliable (SPEC §6 proposed best effort): a reliable writer still serves
+best-effort readers, and the recorder then gets every tick (published = recorded)."""
 DEFAULT = Qos("reliable", "volatile", 10)
 
 

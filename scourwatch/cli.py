@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import NoReturn
 
 from scour_sim_node.config import BridgeConfig, ConfigError, ScourState
+from scourwatch.bag.rosbag2 import BagError
 
 EXIT_USAGE = 2
 
@@ -168,9 +169,20 @@ def cmd_run(args: argparse.Namespace) -> int:
         print(format_alert(a), flush=True)
 
     stats_dir = Path(args.stats_dir) if args.stats_dir else None
+    bag = Path(args.bag) if args.bag else None
+    if bag is not None and bag.exists() and any(bag.iterdir()):
+        raise UsageError(f"--bag {bag}: exists and is not empty (choose another bag name)")
+    replay = Path(args.replay) if args.replay else None
+    if replay is not None:
+        from scourwatch.bag.rosbag2 import info as bag_info
+
+        bag_info(replay)  # a clear error now rather than a failed node later
     result = run_graph(
-        scenario_path, params, args.domain_id, Path(args.log_dir), stats_dir, on_alert, args.timeout
-    )
+        scenario_path, params, args.domain_id, Path(args.log_dir), stats_dir, on_alert, args.timeout,
+        bag=bag, replay=replay, rate=args.rate,
+    )  # fmt: skip
+    if bag is not None:
+        print(f"bag: {bag}")
     if args.alerts_json:
         keys = ("pass", "location", "supports", "shifts_percent", "stamp")
         Path(args.alerts_json).write_text(
@@ -193,6 +205,38 @@ def cmd_run(args: argparse.Namespace) -> int:
     if result.timed_out:
         print(f"scourwatch run: timed out with {len(result.windows)} passes processed", file=sys.stderr)
         return 1
+    return 0
+
+
+def cmd_bag(args: argparse.Namespace) -> int:
+    from scourwatch.bag import rosbag2
+
+    if args.bag_command == "info":
+        print(rosbag2.info(args.bag).text())
+        return 0
+    if args.bag_command == "check":
+        report = rosbag2.check(args.bag)
+        print(report.text())
+        if not report.ok:
+            more = f" (+{len(report.problems) - 1} more)" if len(report.problems) > 1 else ""
+            print(f"scourwatch: bag check: {report.problems[0]}{more}", file=sys.stderr)
+        return 0 if report.ok else 1
+    if args.bag_command == "export":
+        rows = rosbag2.export_csv(args.bag, args.topic, args.csv)
+        print(f"wrote {rows} rows of {args.topic} to {args.csv}")
+        return 0
+    if args.bag_command == "recover":
+        out, kept = rosbag2.recover(args.bag, args.out)
+        print(f"recovered {kept} messages into {out}")
+        return 0
+    raise UsageError(f"bag: unknown command {args.bag_command!r}")
+
+
+def cmd_plot(args: argparse.Namespace) -> int:
+    from scourwatch.bag.plots import plot_bag
+
+    for path in plot_bag(Path(args.bag), Path(args.out)):
+        print(f"wrote {path}")
     return 0
 
 
@@ -236,7 +280,30 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--log-dir", default="out/logs", help="where each node's log goes (default out/logs)")
     p.add_argument("--stats-dir", help="nodes write their message counts here")
     p.add_argument("--timeout", type=float, help="give up after this many seconds")
+    p.add_argument("--bag", metavar="DIR", help="record every topic to this rosbag2 (MCAP) folder")
+    p.add_argument("--replay", metavar="BAG", help="feed the raw sensor topics of BAG instead of simulating")
+    p.add_argument("--rate", type=float, default=1.0, help="replay time scale (with --replay; 0 = flat out)")
     p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("bag", help="inspect, check, export or recover a recorded bag")
+    bag_sub = p.add_subparsers(dest="bag_command", required=True, parser_class=_Parser)
+    b = bag_sub.add_parser("info", help="topics, types, counts, duration, size (like ros2 bag info)")
+    b.add_argument("bag")
+    b = bag_sub.add_parser("check", help="CRCs, summary, index, readable to the end; exit 1 on a problem")
+    b.add_argument("bag")
+    b = bag_sub.add_parser("export", help="one topic to CSV (a row per sample for acceleration blocks)")
+    b.add_argument("bag")
+    b.add_argument("--topic", required=True)
+    b.add_argument("--csv", required=True, metavar="FILE")
+    b = bag_sub.add_parser("recover", help="write a valid bag of every complete chunk of a damaged one")
+    b.add_argument("bag")
+    b.add_argument("--out", help="the recovered bag (default BAG_recovered)")
+    p.set_defaults(func=cmd_bag)
+
+    p = sub.add_parser("plot", help="spectra of each free-vibration window and the frequency-shift chart")
+    p.add_argument("bag")
+    p.add_argument("--out", required=True, metavar="DIR")
+    p.set_defaults(func=cmd_plot)
     return parser
 
 
@@ -249,7 +316,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except UsageError as exc:
         print(f"{exc.prog}: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
-    except ConfigError as exc:
+    except (ConfigError, BagError) as exc:
         print(f"scourwatch: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:

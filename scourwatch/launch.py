@@ -88,6 +88,8 @@ def _entry_point(name: str) -> list[str]:
         "scour-sim": "scour_sim_node.node",
         "scour-sensor": "sensor_nodes.node",
         "scour-locator": "locator_node.node",
+        "scour-record": "scourwatch.bag.recorder",
+        "scour-replay": "scourwatch.bag.replay",
     }
     return [sys.executable, "-m", module[name]]
 
@@ -98,6 +100,9 @@ def node_commands(
     params_file: Path | None,
     stats_dir: Path | None,
     extra: dict[str, list[str]],
+    bag: Path | None = None,
+    replay: Path | None = None,
+    rate: float = 1.0,
 ) -> list[tuple[str, list[str]]]:
     """(name, argv) of every node of the graph, parameters on the ROS command line."""
     common = ["--params-file", str(params_file)] if params_file else []
@@ -110,12 +115,23 @@ def node_commands(
             args += ["-p", f"stats_file:={stats_dir / (node + '.json')}"]
         return args + extra.get(node, [])
 
-    out = [
-        (
-            "scour_sim",
-            _entry_point("scour-sim") + ros("scour_sim", {"scenario_file": scenario_path.resolve()}),
+    out = []
+    if bag is not None:
+        out.append(
+            ("scour_record", _entry_point("scour-record") + ros("scour_record", {"bag": bag.resolve()}))
         )
-    ]
+    if replay is not None:
+        raw = [contract.raw(s).name for s in contract.SENSORS]
+        argv = [str(replay.resolve()), "--rate", str(rate), "--topics", *raw, "--clock"]
+        out.append(("scour_replay", _entry_point("scour-replay") + argv + ros("scour_replay", {})))
+    else:
+        n = 2 if bag is not None else 1
+        sim = {
+            "scenario_file": scenario_path.resolve(),
+            "subscribers_per_raw_topic": n,
+            "subscribers_per_sensor_topic": n,
+        }
+        out.append(("scour_sim", _entry_point("scour-sim") + ros("scour_sim", sim)))
     for k, s in enumerate(contract.SENSORS):
         params = {
             "sensor_id": s,
@@ -143,6 +159,9 @@ def run_graph(
     on_alert: Any = None,
     timeout_s: float | None = None,
     extra_args: dict[str, list[str]] | None = None,
+    bag: Path | None = None,
+    replay: Path | None = None,
+    rate: float = 1.0,
 ) -> RunResult:
     scenario = Scenario.from_yaml(scenario_path)
     env = localhost_defaults(domain_id=domain_id)
@@ -152,7 +171,9 @@ def run_graph(
         stats_dir.mkdir(parents=True, exist_ok=True)
     nodes = [
         NodeProcess(name, cmd, log_dir / f"{name}.log")
-        for name, cmd in node_commands(scenario_path, scenario, params_file, stats_dir, extra_args or {})
+        for name, cmd in node_commands(
+            scenario_path, scenario, params_file, stats_dir, extra_args or {}, bag, replay, rate
+        )
     ]
     simulated = sum(
         100.0 / (p.speed_kmh / 3.6) + 60.0 / (p.speed_kmh / 3.6) + scenario.free_vibration_s
@@ -201,6 +222,12 @@ def run_graph(
     try:
         for n in nodes:
             n.start(env)
+            if n.name == "scour_record":
+                # The recorder listens before anyone talks: wait for its subscriptions.
+                while monitor.count_subscribers(contract.DIAGNOSTICS.name) < 1 and n.returncode is None:
+                    if time.monotonic() - t0 > 60:
+                        raise TimeoutError("the recorder did not come up within 60 s")
+                    time.sleep(0.05)
         while True:
             rclpy.spin_once(monitor, timeout_sec=0.1)
             for n in nodes:
@@ -225,7 +252,9 @@ def run_graph(
             cpu = n.cpu_seconds()
             if cpu is not None:
                 result.cpu_s[n.name] = cpu
-        _stop(nodes)
+        # The recorder stops last, so it holds everything the others published.
+        _stop([n for n in nodes if n.name != "scour_record"])
+        _stop([n for n in nodes if n.name == "scour_record"])
         for n in nodes:
             if (
                 n.returncode not in (0, None, -signal.SIGINT, 130)

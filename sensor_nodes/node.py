@@ -88,6 +88,7 @@ class SensorNode(ScourNode):
         dep.pass_id = msg.pass_id
         dep.departure_time_s = event.sample_index / msg.sample_rate_hz
         dep.sample_index = event.sample_index
+        dep.detected_at_index = event.detected_at_index
         dep.confidence = event.confidence
         self.publish(self.dep_pub, dep)
         self.departures += 1

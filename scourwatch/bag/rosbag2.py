@@ -366,7 +366,7 @@ def _scan(path: Path) -> tuple[list[Any], list[Any], dict[int, Any], dict[int, A
     if not data.startswith(MCAP_MAGIC):
         return [], [], {}, {}, [f"{path.name}: not an MCAP file (bad magic at byte 0)"], False
     stream = io.BytesIO(data)
-    reader = StreamReader(stream, skip_magic=False, validate_crcs=True)
+    reader = StreamReader(stream, skip_magic=False, emit_chunks=True, validate_crcs=True)
     it = iter(reader.records)
     loose: list[Any] = []
     while True:

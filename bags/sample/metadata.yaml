@@ -1,0 +1,396 @@
+rosbag2_bagfile_information:
+  version: 9
+  storage_identifier: mcap
+  duration:
+    nanoseconds: 8000347830
+  starting_time:
+    nanoseconds_since_epoch: 1797173994428315845
+  message_count: 1097
+  topics_with_message_count:
+  - topic_metadata:
+      name: /clock
+      type: rosgraph_msgs/msg/Clock
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 100
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 0
+          nsec: 0
+        lifespan:
+          sec: 0
+          nsec: 0
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 0
+          nsec: 0
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564
+    message_count: 118
+  - topic_metadata:
+      name: /bridge/truth/pass
+      type: scour_msgs/msg/PassTruth
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 100
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 0
+          nsec: 0
+        lifespan:
+          sec: 0
+          nsec: 0
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 0
+          nsec: 0
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_02e0195deaca72ff0dc5276f866eaad1c5ea0f37a30e3609bd6465aa1372fe00
+    message_count: 2
+  - topic_metadata:
+      name: /scour/modes
+      type: scour_msgs/msg/ModalEstimates
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 100
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 0
+          nsec: 0
+        lifespan:
+          sec: 0
+          nsec: 0
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 0
+          nsec: 0
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_773d76e47061dff815c3f7c34b75a0e7c6c52c77ec8353706439796495e381a5
+    message_count: 2
+  - topic_metadata:
+      name: /scour/alerts
+      type: scour_msgs/msg/ScourAlert
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 100
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 0
+          nsec: 0
+        lifespan:
+          sec: 0
+          nsec: 0
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 0
+          nsec: 0
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_a7c61a7b9318a9310d2652d6c5863bf7811926f772972016fb2cf38b94540e66
+    message_count: 1
+  - topic_metadata:
+      name: /diagnostics
+      type: diagnostic_msgs/msg/DiagnosticArray
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 10
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 0
+          nsec: 0
+        lifespan:
+          sec: 0
+          nsec: 0
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 0
+          nsec: 0
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
+    message_count: 23
+  - topic_metadata:
+      name: /bridge/raw/S1
+      type: scour_msgs/msg/AccelBlock
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 1000
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 0
+          nsec: 0
+        lifespan:
+          sec: 0
+          nsec: 0
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 0
+          nsec: 0
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_27f005dcee7e874edb166a0f62472f01cc9e259cc8d59f0504e9805d9fc4c3ef
+    message_count: 118
+  - topic_metadata:
+      name: /bridge/sensor/S1
+      type: scour_msgs/msg/AccelBlock
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 1000
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 0
+          nsec: 0
+        lifespan:
+          sec: 0
+          nsec: 0
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 0
+          nsec: 0
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_27f005dcee7e874edb166a0f62472f01cc9e259cc8d59f0504e9805d9fc4c3ef
+    message_count: 118
+  - topic_metadata:
+      name: /bridge/sensor/S1/departure
+      type: scour_msgs/msg/Departure
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 100
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 0
+          nsec: 0
+        lifespan:
+          sec: 0
+          nsec: 0
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 0
+          nsec: 0
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_1194d8247c3d3afe74a43bf9dfe7c7091a15606c5fd4749d20f0453f779856ef
+    message_count: 2
+  - topic_metadata:
+      name: /bridge/raw/S2
+      type: scour_msgs/msg/AccelBlock
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 1000
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 0
+          nsec: 0
+        lifespan:
+          sec: 0
+          nsec: 0
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 0
+          nsec: 0
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_27f005dcee7e874edb166a0f62472f01cc9e259cc8d59f0504e9805d9fc4c3ef
+    message_count: 118
+  - topic_metadata:
+      name: /bridge/sensor/S2
+      type: scour_msgs/msg/AccelBlock
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 1000
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 0
+          nsec: 0
+        lifespan:
+          sec: 0
+          nsec: 0
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 0
+          nsec: 0
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_27f005dcee7e874edb166a0f62472f01cc9e259cc8d59f0504e9805d9fc4c3ef
+    message_count: 118
+  - topic_metadata:
+      name: /bridge/sensor/S2/departure
+      type: scour_msgs/msg/Departure
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 100
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 0
+          nsec: 0
+        lifespan:
+          sec: 0
+          nsec: 0
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 0
+          nsec: 0
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_1194d8247c3d3afe74a43bf9dfe7c7091a15606c5fd4749d20f0453f779856ef
+    message_count: 1
+  - topic_metadata:
+      name: /bridge/raw/S3
+      type: scour_msgs/msg/AccelBlock
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 1000
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 0
+          nsec: 0
+        lifespan:
+          sec: 0
+          nsec: 0
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 0
+          nsec: 0
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_27f005dcee7e874edb166a0f62472f01cc9e259cc8d59f0504e9805d9fc4c3ef
+    message_count: 118
+  - topic_metadata:
+      name: /bridge/sensor/S3
+      type: scour_msgs/msg/AccelBlock
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 1000
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 0
+          nsec: 0
+        lifespan:
+          sec: 0
+          nsec: 0
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 0
+          nsec: 0
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_27f005dcee7e874edb166a0f62472f01cc9e259cc8d59f0504e9805d9fc4c3ef
+    message_count: 118
+  - topic_metadata:
+      name: /bridge/sensor/S3/departure
+      type: scour_msgs/msg/Departure
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 100
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 0
+          nsec: 0
+        lifespan:
+          sec: 0
+          nsec: 0
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 0
+          nsec: 0
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_1194d8247c3d3afe74a43bf9dfe7c7091a15606c5fd4749d20f0453f779856ef
+    message_count: 2
+  - topic_metadata:
+      name: /bridge/raw/S4
+      type: scour_msgs/msg/AccelBlock
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 1000
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 0
+          nsec: 0
+        lifespan:
+          sec: 0
+          nsec: 0
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 0
+          nsec: 0
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_27f005dcee7e874edb166a0f62472f01cc9e259cc8d59f0504e9805d9fc4c3ef
+    message_count: 118
+  - topic_metadata:
+      name: /bridge/sensor/S4
+      type: scour_msgs/msg/AccelBlock
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 1000
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 0
+          nsec: 0
+        lifespan:
+          sec: 0
+          nsec: 0
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 0
+          nsec: 0
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_27f005dcee7e874edb166a0f62472f01cc9e259cc8d59f0504e9805d9fc4c3ef
+    message_count: 118
+  - topic_metadata:
+      name: /bridge/sensor/S4/departure
+      type: scour_msgs/msg/Departure
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 100
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 0
+          nsec: 0
+        lifespan:
+          sec: 0
+          nsec: 0
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 0
+          nsec: 0
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_1194d8247c3d3afe74a43bf9dfe7c7091a15606c5fd4749d20f0453f779856ef
+    message_count: 2
+  compression_format: ''
+  compression_mode: ''
+  relative_file_paths:
+  - sample_0.mcap
+  files:
+  - path: sample_0.mcap
+    starting_time:
+      nanoseconds_since_epoch: 1797173994428315845
+    duration:
+      nanoseconds: 8000347830
+    message_count: 1097
+  custom_data: {}
+  ros_distro: jazzy

@@ -1,0 +1,3 @@
+scour_locator:
+  ros__parameters:
+    window_s: 6.0

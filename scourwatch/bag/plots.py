@@ -1,0 +1,109 @@
+"""Plots from a recorded bag: per-sensor spectra of each free-vibration window (paper Fig. 12) and
+the frequency shift per mode and sensor for every pass (paper Fig. 13)."""
+
+from __future__ import annotations
+
+import math
+from collections import defaultdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from scourwatch.bag.rosbag2 import BagError, info
+
+
+def _decoded(bag: Path, topics: list[str]) -> list[tuple[str, Any]]:
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    out = []
+    for f in info(bag).files:
+        with open(f, "rb") as fh:
+            reader = make_reader(fh, decoder_factories=[DecoderFactory()])
+            for _, channel, _, msg in reader.iter_decoded_messages(topics=topics, log_time_order=True):
+                out.append((channel.topic, msg))
+    return out
+
+
+def plot_bag(bag: Path, out: Path) -> list[Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    sensors = ("S1", "S2", "S3", "S4")
+    msgs = _decoded(bag, [f"/bridge/sensor/{s}" for s in sensors] + ["/scour/modes"])
+    blocks: dict[tuple[int, str], dict[int, np.ndarray]] = defaultdict(dict)
+    fs: dict[int, float] = {}
+    t0: dict[int, float] = {}
+    """Sim time of sample 0 of each pass."""
+    windows: dict[int, Any] = {}
+    for topic, m in msgs:
+        if topic == "/scour/modes":
+            windows[m.pass_id] = m
+        else:
+            blocks[(m.pass_id, m.sensor_id)][m.first_index] = np.asarray(m.accel, dtype=float)
+            fs[m.pass_id] = m.sample_rate_hz
+            stamp = m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec
+            t0.setdefault(m.pass_id, stamp - m.first_index / m.sample_rate_hz)
+    if not windows:
+        raise BagError(f"{bag}: no /scour/modes messages to plot (was the locator running?)")
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    passes = sorted(windows)
+    fig, axes = plt.subplots(len(sensors), 1, figsize=(11, 2.6 * len(sensors)), sharex=True)
+    for pid in passes:
+        w = windows[pid]
+        rate = fs.get(pid, 1000.0)
+        for j, s in enumerate(sensors):
+            parts = blocks.get((pid, s), {})
+            if not parts or pid not in t0:
+                continue
+            first = min(parts)
+            x = np.concatenate([parts[k] for k in sorted(parts)])
+            start = round((w.window_start_s - t0[pid]) * rate) - first
+            seg = x[max(0, start) : max(0, start) + round((w.window_end_s - w.window_start_s) * rate)]
+            if seg.size < 16:
+                continue
+            spec = np.abs(np.fft.rfft(seg - seg.mean()))
+            f = np.fft.rfftfreq(seg.size, 1.0 / rate)
+            sel = f <= 20
+            axes[j].plot(f[sel], spec[sel] / max(spec[sel].max(), 1e-30), lw=0.8, label=f"pass {pid}")
+    for j, s in enumerate(sensors):
+        axes[j].set_ylabel(f"{s}\nnormalised |FFT|")
+        axes[j].grid(alpha=0.3)
+    axes[0].legend(loc="upper right", fontsize=8)
+    axes[-1].set_xlabel("frequency (Hz)")
+    axes[0].set_title(f"Free-vibration spectra per pass (paper Fig. 12) — {bag.name}")
+    fig.tight_layout()
+    written.append(out / "window_spectra.png")
+    fig.savefig(written[-1], dpi=100)
+    plt.close(fig)
+
+    modes = ("M1", "M4", "M5", "M6")
+    fig, axes = plt.subplots(1, len(sensors), figsize=(14, 4), sharey=True)
+    width = 0.8 / max(len(passes), 1)
+    for j, s in enumerate(sensors):
+        ax = axes[j]
+        for n, pid in enumerate(passes):
+            shifts = {e.mode: e.shift_percent for e in windows[pid].estimates if e.sensor_id == s and e.valid}
+            vals = [shifts.get(m, math.nan) for m in modes]
+            ax.bar(
+                np.arange(len(modes)) + n * width,
+                [0 if math.isnan(v) else v for v in vals],
+                width,
+                label=f"pass {pid}",
+            )
+        ax.set_xticks(np.arange(len(modes)) + 0.4 - width / 2, modes)
+        ax.set_title(s)
+        ax.axhline(0, color="k", lw=0.6)
+        ax.grid(axis="y", alpha=0.3)
+    axes[0].set_ylabel("frequency shift from the baseline (%)")
+    axes[-1].legend(fontsize=8)
+    fig.suptitle(f"Frequency shift per mode and sensor (paper Fig. 13) — {bag.name}")
+    fig.tight_layout()
+    written.append(out / "frequency_shifts.png")
+    fig.savefig(written[-1], dpi=100)
+    plt.close(fig)
+    return written

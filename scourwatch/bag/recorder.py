@@ -1,0 +1,126 @@
+"""scour-record: records every topic to a rosbag2-compatible MCAP bag folder.
+
+Subscribes raw (CDR bytes) to every topic of the contract at start, with the contract's QoS (so it
+is listening before the graph starts talking), and to any other topic as it appears. Log time is
+the reception time, publish time the writer's source timestamp. SIGINT closes the bag cleanly;
+SIGKILL loses at most the chunk being filled (``scourwatch bag recover``).
+"""
+
+from __future__ import annotations
+
+import errno
+import sys
+from typing import Any
+
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+from msgs_schema import contract
+from msgs_schema.node_base import ScourNode
+from msgs_schema.runtime import spin_node
+from scourwatch.bag.rosbag2 import BagError, BagWriter, qos_dict
+from scourwatch.bag.schema import SchemaError, full_definition, type_hash
+
+SKIP = {"/rosout", "/parameter_events"}
+
+
+class Recorder(ScourNode):
+    def __init__(self) -> None:
+        super().__init__("scour_record")
+        d = self.declare_parameter
+        d("bag", "", ParameterDescriptor(description="bag folder to create (must not exist or be empty)"))
+        d("discovery_period_s", 0.2, ParameterDescriptor(description="how often to look for new topics"))
+        d("chunk_size", 256 * 1024, ParameterDescriptor(description="MCAP chunk size, bytes"))
+        folder = str(self.get_parameter("bag").value)
+        if not folder:
+            raise ValueError("parameter bag is required")
+        self.writer = BagWriter(folder, chunk_size=int(self.get_parameter("chunk_size").value))
+        self.subs: dict[str, Any] = {}
+        self.failed: str | None = None
+        for t in contract.all_topics():
+            self._subscribe(t.name, t.type, t.qos)
+        self._discover()
+        self.create_timer(float(self.get_parameter("discovery_period_s").value), self._discover)
+        self.create_timer(1.0, self._diagnose)
+        self.get_logger().info(f"recording to {folder}")
+
+    def _subscribe(self, name: str, type_name: str, qos: contract.Qos | None) -> None:
+        if name in self.subs or name in SKIP:
+            return
+        try:
+            msg_type = contract.message_type(type_name)
+            definition = full_definition(type_name)
+        except (ImportError, AttributeError, ValueError, SchemaError) as exc:
+            self.get_logger().warning(f"{name}: cannot record type {type_name}: {exc}")
+            self.subs[name] = None
+            return
+        q = qos or contract.Qos("reliable", "volatile", 1000)
+        self.writer.add_topic(
+            name,
+            type_name,
+            definition,
+            [qos_dict(q.reliability, q.durability, q.depth)],
+            type_hash(type_name),
+        )
+        profile = QoSProfile(
+            depth=q.depth,
+            reliability=ReliabilityPolicy.RELIABLE
+            if q.reliability == "reliable"
+            else ReliabilityPolicy.BEST_EFFORT,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL
+            if q.durability == "transient_local"
+            else DurabilityPolicy.VOLATILE,
+        )
+        self.subs[name] = self.create_subscription(
+            msg_type,
+            name,
+            lambda data, info, topic=name: self._on_message(topic, data, info),
+            profile,
+            raw=True,
+        )
+
+    def _discover(self) -> None:
+        for name, types in self.get_topic_names_and_types():
+            if name not in self.subs and name not in SKIP and types:
+                self._subscribe(name, types[0], None)
+
+    def _on_message(self, topic: str, data: bytes, info: dict[str, Any]) -> None:
+        if self.failed:
+            return
+        try:
+            self.writer.write(topic, data, int(info["received_timestamp"]), int(info["source_timestamp"]))
+            self.received[topic] += 1
+        except OSError as exc:
+            self.failed = f"write failed ({errno.errorcode.get(exc.errno or 0, exc.errno)}: {exc.strerror})"
+            self.get_logger().error(f"{self.failed}; stopping the recording, the bag stays readable")
+            self._close()
+
+    def _diagnose(self) -> None:
+        level = 2 if self.failed else 0
+        self.publish_diagnostics(
+            level,
+            self.failed or "recording",
+            {
+                "messages": sum(self.received.values()),
+                "topics": len(self.writer.topics),
+                "bytes": self.writer.size_bytes,
+            },
+        )
+
+    def _close(self) -> None:
+        try:
+            self.writer.close()
+        except (OSError, BagError) as exc:
+            self.get_logger().error(f"closing the bag failed: {exc}")
+
+    def on_shutdown(self) -> None:
+        self._close()
+        super().on_shutdown()
+
+
+def main(args: Any = None) -> int:
+    return spin_node(Recorder, args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,133 @@
+"""scour-replay: publish a bag's stored CDR bytes in log-time order, timing scaled by ``rate``.
+
+``scour-replay BAG [--rate R] [--topics T ...] [--start S] [--end S] [--loop] [--clock]``.
+Start and end are seconds from the bag's first message. It waits for subscribers on every replayed
+topic first (``--wait S``), so a replay into fresh nodes loses nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import yaml
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+from msgs_schema import contract
+from msgs_schema.node_base import ScourNode
+from msgs_schema.runtime import spin_node
+from scourwatch.bag.rosbag2 import BagError, info, iter_raw
+
+
+def _profile(qos: list[dict[str, Any]] | str | None) -> QoSProfile:
+    items = yaml.safe_load(qos) if isinstance(qos, str) else qos
+    q = (items or [{}])[0]
+    return QoSProfile(
+        depth=max(int(q.get("depth", 1000)), 1000),
+        reliability=ReliabilityPolicy.BEST_EFFORT
+        if str(q.get("reliability", "reliable")) == "best_effort"
+        else ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL
+        if str(q.get("durability", "volatile")) == "transient_local"
+        else DurabilityPolicy.VOLATILE,
+    )
+
+
+class Replayer(ScourNode):
+    def __init__(self, options: argparse.Namespace) -> None:
+        super().__init__("scour_replay")
+        self.opt = options
+        self.bag = Path(options.bag)
+        self.info = info(self.bag)
+        meta = yaml.safe_load((self.bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+        qos = {
+            t["topic_metadata"]["name"]: t["topic_metadata"].get("offered_qos_profiles")
+            for t in meta["topics_with_message_count"]
+        }
+        wanted = set(options.topics) if options.topics else {t.name for t in self.info.topics}
+        unknown = sorted(wanted - {t.name for t in self.info.topics})
+        if unknown:
+            raise BagError(f"{self.bag}: no topic {unknown[0]}")
+        if options.clock and contract.CLOCK_TOPIC.name in {t.name for t in self.info.topics}:
+            wanted.add(contract.CLOCK_TOPIC.name)
+        self.topics = sorted(wanted)
+        self.pubs: dict[str, Any] = {}
+        for t in self.info.topics:
+            if t.name in wanted:
+                self.pubs[t.name] = self.create_publisher(
+                    contract.message_type(t.type), t.name, _profile(qos.get(t.name))
+                )
+
+    def run(self) -> int:
+        t0 = time.monotonic()
+        while any(self.count_subscribers(t) < 1 for t in self.pubs):
+            if time.monotonic() - t0 > self.opt.wait:
+                missing = next(t for t in self.pubs if self.count_subscribers(t) < 1)
+                self.get_logger().warning(
+                    f"no subscriber on {missing} after {self.opt.wait:g} s; replaying anyway"
+                )
+                break
+            time.sleep(0.05)
+        time.sleep(0.3)
+        start_ns = self.info.start_ns + int(self.opt.start * 1e9)
+        end_ns = self.info.start_ns + int(self.opt.end * 1e9) if self.opt.end is not None else None
+        while True:
+            wall0 = time.monotonic()
+            first: int | None = None
+            n = 0
+            for topic, _, data, log_ns, _ in iter_raw(self.bag, self.topics):
+                if log_ns < start_ns or (end_ns is not None and log_ns > end_ns):
+                    continue
+                first = log_ns if first is None else first
+                if self.opt.rate > 0:
+                    due = (log_ns - first) / 1e9 / self.opt.rate - (time.monotonic() - wall0)
+                    if due > 0:
+                        time.sleep(due)
+                self.publish(self.pubs[topic], data)
+                n += 1
+            self.get_logger().info(f"replayed {n} messages from {self.bag}")
+            if not self.opt.loop:
+                break
+        time.sleep(0.5)
+        return 0
+
+
+def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
+    ap = argparse.ArgumentParser(prog="scour-replay", description="replay a scourwatch bag")
+    ap.add_argument("bag")
+    ap.add_argument(
+        "--rate", type=float, default=1.0, help="time scale (2 = twice as fast; 0 = as fast as possible)"
+    )
+    ap.add_argument("--topics", nargs="+", help="only these topics")
+    ap.add_argument("--start", type=float, default=0.0, help="seconds from the bag's start")
+    ap.add_argument("--end", type=float, help="seconds from the bag's start")
+    ap.add_argument("--loop", action="store_true")
+    ap.add_argument("--clock", action="store_true", help="also publish /clock from the bag")
+    ap.add_argument("--wait", type=float, default=30.0, help="wait this long for subscribers")
+    if "--ros-args" in argv:
+        i = argv.index("--ros-args")
+        ours, ros = argv[:i], argv[i:]
+    else:
+        ours, ros = argv, []
+    opts = ap.parse_args(ours)
+    if opts.rate < 0:
+        ap.error(f"--rate {opts.rate}: must be ≥ 0")
+    return opts, ros
+
+
+def main(args: Any = None) -> int:
+    argv = list(sys.argv[1:] if args is None else args)
+    opts, ros = parse_args(argv)
+    try:
+        info(opts.bag)
+    except BagError as exc:
+        print(f"scour-replay: error: {exc}", file=sys.stderr)
+        return 2
+    return spin_node(lambda: Replayer(opts), [sys.argv[0], *ros], spin=False)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
