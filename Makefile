@@ -33,7 +33,7 @@ demo: install
 	$(VENV)/bin/scourwatch modes
 	$(VENV)/bin/scourwatch modes --plot out/plots
 	$(VENV)/bin/scourwatch run --scenario scenarios/default.yaml --params config/params.yaml \
-		--alerts-json out/alerts.json --log-dir out/logs
+		--alerts-json out/alerts.json --log-dir out/logs --bag bags/demo_$$(date +%Y%m%d_%H%M%S)
 
 bench: install
 	$(PY) -m pip install --quiet -e '.[bench]'
