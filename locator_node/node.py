@@ -94,6 +94,7 @@ class LocatorNode(ScourNode):
         self.modes_pub = self.create_publisher(ModalEstimates, contract.MODES.name, q(contract.MODES.qos))
         self.alert_pub = self.create_publisher(ScourAlert, contract.ALERTS.name, q(contract.ALERTS.qos))
         self.passes: dict[int, PassState] = {}
+        self.latest_pass: dict[str, int] = {}
         self.blocks = {s: 0 for s in contract.SENSORS}
         self.windows_done = 0
         self.alerts = 0
@@ -121,17 +122,22 @@ class LocatorNode(ScourNode):
             st.fs = msg.sample_rate_hz
             st.t0 = stamp_to_seconds(msg.header.stamp) - int(msg.first_index) / msg.sample_rate_hz
         st.buffers[s].add(int(msg.first_index), np.asarray(msg.accel, dtype=np.float64))
-        # Data of a newer pass means every older one is complete as it stands.
+        if msg.departure_index >= 0 and s not in st.departures:
+            # In-band: in order with this sensor's samples, so the decision below never races.
+            st.departures[s] = (int(msg.departure_index), int(msg.departure_detected_at))
+        # Each sensor's stream is in order: once every sensor has sent data of a newer pass, an
+        # older pass is complete as it stands (whatever one fast sensor has already moved on to).
+        self.latest_pass[s] = max(self.latest_pass.get(s, -1), int(msg.pass_id))
+        newest_everywhere = min(self.latest_pass.get(x, -1) for x in contract.SENSORS)
         for pid, old in list(self.passes.items()):
-            if pid < msg.pass_id and not old.done:
+            if pid < newest_everywhere and not old.done:
                 self._try_process(pid, old, final=True)
         self._try_process(msg.pass_id, st)
 
     def on_departure(self, msg: Any) -> None:
-        st = self._pass(msg.pass_id)
-        if not st.done:
-            st.departures[msg.sensor_id] = (int(msg.sample_index), int(msg.detected_at_index))
-            self._try_process(msg.pass_id, st)
+        # Decisions use the departures carried in-band on the sensor blocks (on_block); the
+        # event topic is counted here for diagnostics only.
+        self.received[f"/bridge/sensor/{msg.sensor_id}/departure"] += 1
 
     # -- processing -----------------------------------------------------------------------
     def _try_process(self, pass_id: int, st: PassState, final: bool = False) -> None:
@@ -141,19 +147,21 @@ class LocatorNode(ScourNode):
                 self._publish_bad(pass_id, st, 0, 0, "no departure detected by any sensor")
             return
         n = round(self.window_s * st.fs)
-        # Departures detected within departure_grace_s of the first detection count; the decision
-        # waits until every sensor's data is a further second past that, so a departure message
-        # (published before those blocks) cannot still be on its way: the same data always gives
-        # the same window, live or replayed, whatever the timing.
+        # Departures detected within departure_grace_s of the first detection count. With every
+        # sensor's departure in, the decision needs no waiting and no clock: the same data gives
+        # the same window, live or replayed at any rate. Only when one is missing does it wait,
+        # until every sensor's data is a further second past the grace (a sensor that has not
+        # detected by then has missed it).
         first_detected = min(d for _, d in st.departures.values())
         bound = first_detected + round(self.grace_s * st.fs)
         ends = [b.end_index for b in st.buffers.values()] or [0]
-        settled = len(st.buffers) == len(contract.SENSORS) and min(ends) >= bound + round(st.fs)
-        if not (settled or final):
+        all_in = len(st.departures) == len(contract.SENSORS)
+        waited = len(st.buffers) == len(contract.SENSORS) and min(ends) >= bound + round(st.fs)
+        if not (all_in or waited or final):
             return
         used = [i for i, d in st.departures.values() if d <= bound]
         start = int(statistics.median(used))
-        if not final and min(ends) < start + n:
+        if not final and (len(st.buffers) < len(contract.SENSORS) or min(ends) < start + n):
             return
         st.done = True
         windows: dict[str, np.ndarray] = {}

@@ -20,8 +20,9 @@ class Qos:
     depth: int
 
 
-BLOCKS = Qos("reliable", "volatile", 1000)
-"""Sample blocks: reliable keep-last 1000 (SPEC §5: lossless to ~2k msg/s; keep-all fails under load)."""
+BLOCKS = Qos("reliable", "volatile", 5000)
+"""Sample blocks: reliable keep-last 5000 (SPEC §5 measured keep-last 1000 lossless to ~2k msg/s;
+keep-all fails under load). 5000 lets a replay at 10× a recording's pace burst without loss."""
 LATCHED = Qos("reliable", "transient_local", 100)
 """Events a late subscriber must still get: departures, alerts, ground truth."""
 CLOCK = Qos("reliable", "volatile", 100)

@@ -35,6 +35,19 @@ class ScourNode(Node):
         publisher.publish(msg)
         self.published[publisher.topic_name] += 1
 
+    def wait_for_delivery(self, publishers: list[Any], timeout_s: float = 30.0) -> bool:
+        """Block until every reliable subscriber has acknowledged everything published (before a
+        publishing process exits: unacknowledged samples die with their writer)."""
+        from rclpy.duration import Duration
+
+        ok = True
+        for pub in publishers:
+            try:
+                ok &= bool(pub.wait_for_all_acked(Duration(seconds=timeout_s)))
+            except Exception:
+                pass
+        return ok
+
     def publish_diagnostics(self, level: int, message: str, values: dict[str, Any]) -> None:
         self.publish(self.diag_pub, diagnostic_array(self, level, message, values))
 

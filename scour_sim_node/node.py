@@ -140,7 +140,8 @@ class ScourSimNode(ScourNode):
             self.publish_diagnostics(0, "ok", {"passes_done": pass_id + 1})
         blocks = sum(self.published[contract.raw(s).name] for s in self.sensors)
         self.get_logger().info(f"scenario done: {blocks} blocks published")
-        time.sleep(0.5)  # reliable delivery of the last blocks before the publishers go away
+        if not self.wait_for_delivery([*self.raw_pub.values(), self.clock_pub, self.truth_pub]):
+            self.get_logger().warning("some subscribers did not acknowledge every block within 30 s")
         return 0
 
 

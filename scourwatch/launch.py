@@ -123,6 +123,7 @@ def node_commands(
     if replay is not None:
         raw = [contract.raw(s).name for s in contract.SENSORS]
         argv = [str(replay.resolve()), "--rate", str(rate), "--topics", *raw, "--clock"]
+        argv += ["--subscribers", "2" if bag is not None else "1"]
         out.append(("scour_replay", _entry_point("scour-replay") + argv + ros("scour_replay", {})))
     else:
         n = 2 if bag is not None else 1

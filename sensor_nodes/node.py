@@ -62,22 +62,25 @@ class SensorNode(ScourNode):
 
     def on_block(self, msg: Any) -> None:
         self.received[self.sub.topic_name] += 1
-        x = np.asarray(msg.accel, dtype=np.float64)
-        noisy = self.noise.add(x)
+        noisy = self.noise.add(np.asarray(msg.accel, dtype=np.float64))
         msg.accel = noisy
-        self.publish(self.pub, msg)
         det = self.detectors.get(msg.pass_id)
         if det is None:
             det = self.detectors[msg.pass_id] = DepartureDetector(msg.sample_rate_hz)
             for old in [k for k in self.detectors if k < msg.pass_id - 1]:
                 del self.detectors[old]
+        event = None
         try:
             event = det.feed(noisy, int(msg.first_index))
         except ValueError as exc:  # gap or bad samples: this pass's detection is abandoned, said once
             self.problems.append(f"pass {msg.pass_id}: {exc}")
             self.get_logger().warning(f"pass {msg.pass_id}: departure detection stopped: {exc}")
             self.detectors[msg.pass_id] = _Dead()  # type: ignore[assignment]
-            return
+        found = getattr(self.detectors[msg.pass_id], "event", None)
+        if found is not None:
+            msg.departure_index = int(found.sample_index)
+            msg.departure_detected_at = int(found.detected_at_index)
+        self.publish(self.pub, msg)
         if event is None:
             return
         dep = self._Departure()

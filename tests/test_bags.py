@@ -8,6 +8,7 @@ import signal
 import subprocess
 import sys
 import textwrap
+import time
 from collections import Counter
 from pathlib import Path
 
@@ -40,10 +41,16 @@ def env() -> dict[str, str]:
     return {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
 
 
-def run(tmp: Path, *extra: str, name: str = "run") -> tuple[subprocess.CompletedProcess, list]:
+DEMO_SCENARIO = ROOT / "scenarios" / "default.yaml"
+DEMO_PARAMS = ROOT / "config" / "params.yaml"
+
+
+def run(
+    tmp: Path, *extra: str, name: str = "run", scenario: Path = DEMO_SCENARIO, params: Path = DEMO_PARAMS
+) -> tuple[subprocess.CompletedProcess, list]:
     alerts = tmp / f"{name}_alerts.json"
-    cmd = [*SCOURWATCH, "run", "--scenario", str(DATA / "graph_short.yaml"), "--params",
-           str(DATA / "params_short.yaml"), "--alerts-json", str(alerts), "--domain-id", domain(),
+    cmd = [*SCOURWATCH, "run", "--scenario", str(scenario), "--params",
+           str(params), "--alerts-json", str(alerts), "--domain-id", domain(),
            "--log-dir", str(tmp / f"{name}_logs"),
            "--stats-dir", str(tmp / f"{name}_stats"), *extra]  # fmt: skip
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=300, env=env())
@@ -93,7 +100,7 @@ def test_two_independent_readers_decode_every_message_to_the_published_values(re
     for k in blocks_a:
         assert np.array_equal(blocks_a[k], blocks_b[k])
     # The raw blocks equal an independent run of the same passes through the core.
-    scenario = Scenario.from_yaml(DATA / "graph_short.yaml")
+    scenario = Scenario.from_yaml(DEMO_SCENARIO)
     sim = SimulationConfig(free_vibration_s=scenario.free_vibration_s + 1.0)
     for pid, spec in enumerate(scenario.passes):
         for block in Pass(spec, sim=sim).blocks(250):
@@ -101,7 +108,7 @@ def test_two_independent_readers_decode_every_message_to_the_published_values(re
                 assert np.array_equal(blocks_a[(f"/bridge/raw/{s}", pid, block.start)], block.accel[:, j])
     alerts_a = [m for t, m in a if t == "/scour/alerts"]
     alerts_b = [m for t, m in b if t == "/scour/alerts"]
-    assert [m.location for m in alerts_a] == [m.location for m in alerts_b] == [2]
+    assert [m.location for m in alerts_a] == [m.location for m in alerts_b] == [2]  # the pier
     assert list(alerts_a[0].shifts_percent) == list(alerts_b[0].shifts_percent)
 
 
@@ -119,7 +126,7 @@ def test_nothing_lost_published_equals_recorded_for_every_topic(recorded):
 @pytest.mark.parametrize("rate", ["1", "10"])
 def test_replay_of_the_raw_topics_reproduces_the_alerts(recorded, rate, tmp_path):
     _, bag, live, _ = recorded
-    _, replayed = run(tmp_path, "--replay", str(bag), "--rate", rate, name=f"replay{rate}")
+    _, replayed = run(tmp_path, "--replay", str(bag), "--rate", rate, "--timeout", "90", name=f"replay{rate}")
     assert [(a["pass"], a["location"], a["supports"]) for a in replayed] == [
         (a["pass"], a["location"], a["supports"]) for a in live
     ]
@@ -166,6 +173,32 @@ def test_kill_9_mid_recording_loses_at_most_the_last_chunk(tmp_path):
     # Everything written before the kill survives, but for the chunk being filled.
     assert written - 2 * per_chunk <= kept <= written + 50, (written, kept, per_chunk)
     assert len(rosbags_messages_raw(out)) == kept
+
+
+def test_kill_9_of_the_recorder_mid_scenario_then_check_and_recover(tmp_path):
+    bag = tmp_path / "killed"
+    cmd = [*SCOURWATCH, "run", "--scenario", str(DEMO_SCENARIO), "--params", str(DEMO_PARAMS),
+           "--bag", str(bag),
+           "--domain-id", domain(), "--log-dir", str(tmp_path / "logs")]  # fmt: skip
+    run_proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env())
+    mcap = bag / "killed_0.mcap"
+    t0 = time.monotonic()
+    while not (mcap.exists() and mcap.stat().st_size > 600_000):
+        assert time.monotonic() - t0 < 120 and run_proc.poll() is None, run_proc.communicate()
+        time.sleep(0.05)
+    pid = subprocess.run(["pgrep", "-f", f"bag:={bag}"], capture_output=True, text=True).stdout.split()[0]
+    os.kill(int(pid), signal.SIGKILL)
+    _, err = run_proc.communicate(timeout=120)
+    assert run_proc.returncode == 1 and "scour_record" in err  # the dead recorder is named
+    r = subprocess.run([*SCOURWATCH, "bag", "check", str(bag)], capture_output=True, text=True)
+    assert r.returncode == 1 and "metadata.yaml is missing" in r.stdout
+    readable = int(r.stdout.split(" messages readable")[0].split()[-1])
+    assert readable > 500
+    r = subprocess.run([*SCOURWATCH, "bag", "recover", str(bag)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    recovered = tmp_path / "killed_recovered"
+    assert rosbag2.check(recovered).ok and rosbag2.info(recovered).message_count == readable
+    assert len(rosbags_messages_raw(recovered)) == readable
 
 
 def rosbags_messages_raw(bag: Path) -> list:

@@ -2,10 +2,10 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 8000347830
+    nanoseconds: 8999915493
   starting_time:
-    nanoseconds_since_epoch: 1797173994428315845
-  message_count: 1097
+    nanoseconds_since_epoch: 1797177620540356408
+  message_count: 1096
   topics_with_message_count:
   - topic_metadata:
       name: /clock
@@ -116,14 +116,14 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
-    message_count: 23
+    message_count: 22
   - topic_metadata:
       name: /bridge/raw/S1
       type: scour_msgs/msg/AccelBlock
       serialization_format: cdr
       offered_qos_profiles:
       - history: keep_last
-        depth: 1000
+        depth: 5000
         reliability: reliable
         durability: volatile
         deadline:
@@ -137,7 +137,7 @@ rosbag2_bagfile_information:
           sec: 0
           nsec: 0
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_27f005dcee7e874edb166a0f62472f01cc9e259cc8d59f0504e9805d9fc4c3ef
+      type_description_hash: RIHS01_83f8f4725ccae95a51a4ce0a5adfc25111b002b52768e323a6823ec715fd6531
     message_count: 118
   - topic_metadata:
       name: /bridge/sensor/S1
@@ -145,7 +145,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       offered_qos_profiles:
       - history: keep_last
-        depth: 1000
+        depth: 5000
         reliability: reliable
         durability: volatile
         deadline:
@@ -159,7 +159,7 @@ rosbag2_bagfile_information:
           sec: 0
           nsec: 0
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_27f005dcee7e874edb166a0f62472f01cc9e259cc8d59f0504e9805d9fc4c3ef
+      type_description_hash: RIHS01_83f8f4725ccae95a51a4ce0a5adfc25111b002b52768e323a6823ec715fd6531
     message_count: 118
   - topic_metadata:
       name: /bridge/sensor/S1/departure
@@ -189,7 +189,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       offered_qos_profiles:
       - history: keep_last
-        depth: 1000
+        depth: 5000
         reliability: reliable
         durability: volatile
         deadline:
@@ -203,7 +203,7 @@ rosbag2_bagfile_information:
           sec: 0
           nsec: 0
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_27f005dcee7e874edb166a0f62472f01cc9e259cc8d59f0504e9805d9fc4c3ef
+      type_description_hash: RIHS01_83f8f4725ccae95a51a4ce0a5adfc25111b002b52768e323a6823ec715fd6531
     message_count: 118
   - topic_metadata:
       name: /bridge/sensor/S2
@@ -211,7 +211,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       offered_qos_profiles:
       - history: keep_last
-        depth: 1000
+        depth: 5000
         reliability: reliable
         durability: volatile
         deadline:
@@ -225,7 +225,7 @@ rosbag2_bagfile_information:
           sec: 0
           nsec: 0
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_27f005dcee7e874edb166a0f62472f01cc9e259cc8d59f0504e9805d9fc4c3ef
+      type_description_hash: RIHS01_83f8f4725ccae95a51a4ce0a5adfc25111b002b52768e323a6823ec715fd6531
     message_count: 118
   - topic_metadata:
       name: /bridge/sensor/S2/departure
@@ -255,7 +255,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       offered_qos_profiles:
       - history: keep_last
-        depth: 1000
+        depth: 5000
         reliability: reliable
         durability: volatile
         deadline:
@@ -269,7 +269,7 @@ rosbag2_bagfile_information:
           sec: 0
           nsec: 0
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_27f005dcee7e874edb166a0f62472f01cc9e259cc8d59f0504e9805d9fc4c3ef
+      type_description_hash: RIHS01_83f8f4725ccae95a51a4ce0a5adfc25111b002b52768e323a6823ec715fd6531
     message_count: 118
   - topic_metadata:
       name: /bridge/sensor/S3
@@ -277,7 +277,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       offered_qos_profiles:
       - history: keep_last
-        depth: 1000
+        depth: 5000
         reliability: reliable
         durability: volatile
         deadline:
@@ -291,7 +291,7 @@ rosbag2_bagfile_information:
           sec: 0
           nsec: 0
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_27f005dcee7e874edb166a0f62472f01cc9e259cc8d59f0504e9805d9fc4c3ef
+      type_description_hash: RIHS01_83f8f4725ccae95a51a4ce0a5adfc25111b002b52768e323a6823ec715fd6531
     message_count: 118
   - topic_metadata:
       name: /bridge/sensor/S3/departure
@@ -321,7 +321,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       offered_qos_profiles:
       - history: keep_last
-        depth: 1000
+        depth: 5000
         reliability: reliable
         durability: volatile
         deadline:
@@ -335,7 +335,7 @@ rosbag2_bagfile_information:
           sec: 0
           nsec: 0
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_27f005dcee7e874edb166a0f62472f01cc9e259cc8d59f0504e9805d9fc4c3ef
+      type_description_hash: RIHS01_83f8f4725ccae95a51a4ce0a5adfc25111b002b52768e323a6823ec715fd6531
     message_count: 118
   - topic_metadata:
       name: /bridge/sensor/S4
@@ -343,7 +343,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       offered_qos_profiles:
       - history: keep_last
-        depth: 1000
+        depth: 5000
         reliability: reliable
         durability: volatile
         deadline:
@@ -357,7 +357,7 @@ rosbag2_bagfile_information:
           sec: 0
           nsec: 0
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_27f005dcee7e874edb166a0f62472f01cc9e259cc8d59f0504e9805d9fc4c3ef
+      type_description_hash: RIHS01_83f8f4725ccae95a51a4ce0a5adfc25111b002b52768e323a6823ec715fd6531
     message_count: 118
   - topic_metadata:
       name: /bridge/sensor/S4/departure
@@ -388,9 +388,9 @@ rosbag2_bagfile_information:
   files:
   - path: sample_0.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797173994428315845
+      nanoseconds_since_epoch: 1797177620540356408
     duration:
-      nanoseconds: 8000347830
-    message_count: 1097
+      nanoseconds: 8999915493
+    message_count: 1096
   custom_data: {}
   ros_distro: jazzy

@@ -63,9 +63,10 @@ class Replayer(ScourNode):
 
     def run(self) -> int:
         t0 = time.monotonic()
-        while any(self.count_subscribers(t) < 1 for t in self.pubs):
+        need = self.opt.subscribers
+        while any(self.count_subscribers(t) < need for t in self.pubs):
             if time.monotonic() - t0 > self.opt.wait:
-                missing = next(t for t in self.pubs if self.count_subscribers(t) < 1)
+                missing = next(t for t in self.pubs if self.count_subscribers(t) < need)
                 self.get_logger().warning(
                     f"no subscriber on {missing} after {self.opt.wait:g} s; replaying anyway"
                 )
@@ -91,7 +92,8 @@ class Replayer(ScourNode):
             self.get_logger().info(f"replayed {n} messages from {self.bag}")
             if not self.opt.loop:
                 break
-        time.sleep(0.5)
+        if not self.wait_for_delivery(list(self.pubs.values())):
+            self.get_logger().warning("some subscribers did not acknowledge every message within 30 s")
         return 0
 
 
@@ -107,6 +109,7 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
     ap.add_argument("--loop", action="store_true")
     ap.add_argument("--clock", action="store_true", help="also publish /clock from the bag")
     ap.add_argument("--wait", type=float, default=30.0, help="wait this long for subscribers")
+    ap.add_argument("--subscribers", type=int, default=1, help="subscribers to wait for on every topic")
     if "--ros-args" in argv:
         i = argv.index("--ros-args")
         ours, ros = argv[:i], argv[i:]

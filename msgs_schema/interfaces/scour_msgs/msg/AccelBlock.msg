@@ -8,3 +8,8 @@ uint64 first_index
 float64 sample_rate_hz
 # m/s^2, horizontal (longitudinal)
 float64[] accel
+# Set by the sensor node on every block of the pass from the one in which it detected the
+# vehicle's departure (-1 before; the sim's raw blocks always -1). In-band, so a consumer sees a
+# sensor's departure in order with its samples, whatever the timing between topics.
+int64 departure_index -1
+int64 departure_detected_at -1
