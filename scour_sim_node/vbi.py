@@ -17,7 +17,7 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from functools import lru_cache
 from typing import Any
 
@@ -150,6 +150,12 @@ class PassResult:
     deck_deflection: Array
     vbi_iterations: NDArray[np.int32]
     meta: dict[str, Any] = field(default_factory=dict)
+
+    @classmethod
+    def from_block(cls, whole: PassBlock, meta: dict[str, Any]) -> PassResult:
+        """The arrays of one block spanning the whole pass, with the pass's metadata."""
+        arrays = {f.name: getattr(whole, f.name) for f in fields(PassBlock) if f.name != "start"}
+        return cls(**arrays, meta=meta)
 
     @property
     def departure_time(self) -> float:
@@ -317,13 +323,8 @@ class Pass:
 
     def run(self) -> PassResult:
         """The whole pass as arrays (t, accel, disp, … and meta)."""
-        parts = list(self.blocks(block_size=1 << 16))
-        whole = _concat(parts)
-        return PassResult(
-            whole.t, whole.accel, whole.disp, whole.axle_x, whole.contact_force, whole.deck_deflection,
-            whole.vbi_iterations,
-            self.meta(whole.vbi_iterations),
-        )  # fmt: skip
+        whole = _concat(list(self.blocks(block_size=1 << 16)))
+        return PassResult.from_block(whole, self.meta(whole.vbi_iterations))
 
 
 def simulate_pass(spec: PassSpec, **kwargs: Any) -> PassResult:
@@ -362,29 +363,12 @@ def free_vibration(
 
 
 def _concat(blocks: list[PassBlock]) -> PassBlock:
-    return PassBlock(
-        blocks[0].start,
-        np.concatenate([b.t for b in blocks]),
-        np.concatenate([b.accel for b in blocks]),
-        np.concatenate([b.disp for b in blocks]),
-        np.concatenate([b.axle_x for b in blocks]),
-        np.concatenate([b.contact_force for b in blocks]),
-        np.concatenate([b.deck_deflection for b in blocks]),
-        np.concatenate([b.vbi_iterations for b in blocks]),
-    )
+    arrays = {f.name: np.concatenate([getattr(b, f.name) for b in blocks]) for f in fields(PassBlock)[1:]}
+    return PassBlock(blocks[0].start, **arrays)
 
 
 def _slice(b: PassBlock, i: int, j: int, start: int) -> PassBlock:
-    return PassBlock(
-        start,
-        b.t[i:j],
-        b.accel[i:j],
-        b.disp[i:j],
-        b.axle_x[i:j],
-        b.contact_force[i:j],
-        b.deck_deflection[i:j],
-        b.vbi_iterations[i:j],
-    )
+    return PassBlock(start, **{f.name: getattr(b, f.name)[i:j] for f in fields(PassBlock)[1:]})
 
 
 @numba.njit(cache=True)

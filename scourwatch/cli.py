@@ -119,10 +119,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
             bar.update(len(b))
     whole = _concat(blocks)
     wall = time.perf_counter() - t0
-    r = PassResult(
-        whole.t, whole.accel, whole.disp, whole.axle_x, whole.contact_force, whole.deck_deflection,
-        whole.vbi_iterations, p.meta(whole.vbi_iterations),
-    )  # fmt: skip
+    r = PassResult.from_block(whole, p.meta(whole.vbi_iterations))
     r.save_npz(str(out))
     m = r.meta
     print(
