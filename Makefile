@@ -13,6 +13,7 @@ export MPLBACKEND ?= Agg
 
 install: $(STAMP)
 	@$(PY) -m msgs_schema.build_interfaces
+	@$(PY) -c "from scour_sim_node.vbi import warm_up; warm_up()"
 
 $(STAMP): pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)

@@ -327,6 +327,15 @@ class Pass:
         return PassResult.from_block(whole, self.meta(whole.vbi_iterations))
 
 
+def warm_up() -> None:
+    """Compile (or load from the cache) the numba kernel once, so that node processes started
+    together do not each compile it at the same time."""
+    Pass(
+        PassSpec(speed_kmh=200.0, road_class="smooth"),
+        sim=SimulationConfig(approach_m=0.0, free_vibration_s=0.0),
+    ).run()
+
+
 def simulate_pass(spec: PassSpec, **kwargs: Any) -> PassResult:
     return Pass(spec, **kwargs).run()
 
