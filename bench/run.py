@@ -23,7 +23,6 @@ from pathlib import Path
 import numpy as np
 
 from scour_sim_node.config import BridgeConfig, PassSpec, ScourState, SimulationConfig
-from scour_sim_node.fem.bridge import UY
 from scour_sim_node.vbi import Pass, bridge_dynamics
 
 
@@ -194,8 +193,7 @@ def bench_opensees(speed_kmh: float, n_steps: int) -> dict[str, object]:
         "wall_s": wall,
         "realtime_factor": sim_s / wall,
         "step_us": wall / n_steps * 1e6,
-        "dof_check": int(dyn.model.dof_total),
-        "uy_dof_offset": UY,
+        "dof_total": int(dyn.model.dof_total),
     }
 
 
@@ -239,7 +237,7 @@ def bench_graph(speed_kmh: float = 30.0) -> dict[str, object]:
         "blocks_published": published,
         "blocks_lost": (published - received) + (published - sensor_received),
         "cpu_s_per_node": result.cpu_s,
-        "startup_s": result.first_block_wall is not None and (result.wall_s - wall),
+        "launch_overhead_s": result.wall_s - wall,  # process start-up before data flows, and the stop
     }
 
 

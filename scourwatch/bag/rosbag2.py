@@ -346,11 +346,11 @@ class CheckReport:
         return "\n".join(lines)
 
 
-def _scan(path: Path) -> tuple[list[Any], list[Any], dict[int, Any], dict[int, Any], list[str], bool]:
-    """Read an MCAP record by record, validating CRCs. Returns (complete chunks' records, …).
+def _scan(path: Path) -> tuple[list[Any], dict[int, Any], dict[int, Any], list[str]]:
+    """Read an MCAP record by record, validating CRCs.
 
-    Returns: records of complete chunks (each a list), chunk objects, schemas, channels,
-    problems (where and what), and whether the footer/summary was reached.
+    Returns the message records of every complete chunk (a list per chunk), the schemas, the
+    channels, and the problems found (what and at which byte; a missing footer is one).
     """
     from mcap.exceptions import McapError
     from mcap.records import Channel, Chunk, DataEnd, Footer, Message, Schema
@@ -360,11 +360,10 @@ def _scan(path: Path) -> tuple[list[Any], list[Any], dict[int, Any], dict[int, A
     schemas: dict[int, Any] = {}
     channels: dict[int, Any] = {}
     chunk_records: list[list[Any]] = []
-    chunks: list[Any] = []
     complete = False
     data = path.read_bytes()
     if not data.startswith(MCAP_MAGIC):
-        return [], [], {}, {}, [f"{path.name}: not an MCAP file (bad magic at byte 0)"], False
+        return [], {}, {}, [f"{path.name}: not an MCAP file (bad magic at byte 0)"]
     stream = io.BytesIO(data)
     reader = StreamReader(stream, skip_magic=False, emit_chunks=True, validate_crcs=True)
     it = iter(reader.records)
@@ -397,7 +396,6 @@ def _scan(path: Path) -> tuple[list[Any], list[Any], dict[int, Any], dict[int, A
                 elif isinstance(r, Channel):
                     channels[r.id] = r
             chunk_records.append([r for r in inner if isinstance(r, Message)])
-            chunks.append(rec)
         elif isinstance(rec, Schema):
             schemas[rec.id] = rec
         elif isinstance(rec, Channel):
@@ -412,7 +410,7 @@ def _scan(path: Path) -> tuple[list[Any], list[Any], dict[int, Any], dict[int, A
         chunk_records.append(loose)
     if not complete and not problems:
         problems.append(f"{path.name}: ends at byte {len(data)} without a footer (truncated, or not closed)")
-    return chunk_records, chunks, schemas, channels, problems, complete
+    return chunk_records, schemas, channels, problems
 
 
 def check(folder: str | Path) -> CheckReport:
@@ -429,7 +427,7 @@ def check(folder: str | Path) -> CheckReport:
         report.problems.append(str(exc))
         meta, files = {}, mcaps
     for f in files:
-        chunk_records, _, _, channels, problems, _ = _scan(f)
+        chunk_records, _, channels, problems = _scan(f)
         report.problems += problems
         report.chunks_ok += len(chunk_records)
         for recs in chunk_records:
@@ -438,19 +436,14 @@ def check(folder: str | Path) -> CheckReport:
                 ch = channels.get(m.channel_id)
                 topic = ch.topic if ch else f"<channel {m.channel_id}>"
                 report.per_topic[topic] = report.per_topic.get(topic, 0) + 1
-        if not problems:
-            try:
-                bi = info(folder) if meta else None
-            except BagError as exc:
-                report.problems.append(str(exc))
-                bi = None
-            if bi is not None:
-                summary_counts = {t.name: t.count for t in bi.topics}
-                if (
-                    summary_counts != {k: summary_counts.get(k, 0) for k in report.per_topic}
-                    or sum(summary_counts.values()) != report.messages
-                ):
-                    report.problems.append(f"{f.name}: summary statistics disagree with the messages read")
+    if meta and not report.problems:
+        # The summary (what `info` reports) must agree with what was read, topic by topic.
+        try:
+            summary = {t.name: t.count for t in info(folder).topics if t.count}
+            if summary != report.per_topic:
+                report.problems.append("MCAP summary statistics disagree with the messages read")
+        except BagError as exc:
+            report.problems.append(str(exc))
     if meta:
         listed = {
             t["topic_metadata"]["name"]: t["message_count"] for t in meta.get("topics_with_message_count", [])
@@ -474,7 +467,7 @@ def recover(folder: str | Path, out: str | Path | None = None) -> tuple[Path, in
     writer = BagWriter(out)
     kept = 0
     for f in mcaps:
-        chunk_records, _, schemas, channels, _, _ = _scan(f)
+        chunk_records, schemas, channels, _ = _scan(f)
         for recs in chunk_records:
             for m in sorted(recs, key=lambda r: r.log_time):
                 ch = channels.get(m.channel_id)
