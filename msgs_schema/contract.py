@@ -25,9 +25,11 @@ BLOCKS = Qos("reliable", "volatile", 5000)
 keep-all fails under load). 5000 lets a replay at 10× a recording's pace burst without loss."""
 LATCHED = Qos("reliable", "transient_local", 100)
 """Events a late subscriber must still get: departures, alerts, ground truth."""
-CLOCK = Qos("reliable", "volatile", 100)
+CLOCK = Qos("reliable", "volatile", BLOCKS.depth)
 """/clock is published reliable (SPEC §6 proposed best effort): a reliable writer still serves
-best-effort readers, and the recorder then gets every tick (published = recorded)."""
+best-effort readers, and the recorder then gets every tick (published = recorded). One tick per
+block, so it needs the blocks' depth: at 100 a recorder busy with four raw topics fell >100 ticks
+behind on a loaded CI machine and lost 14 of 884."""
 DEFAULT = Qos("reliable", "volatile", 10)
 
 
