@@ -9,7 +9,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export ROS_DOMAIN_ID ?= 42
 export MPLBACKEND ?= Agg
 
-.PHONY: install test demo lint bench sample-bag clean
+.PHONY: install test demo lint bench study sample-bag clean
 
 install: $(STAMP)
 	@$(PY) -m msgs_schema.build_interfaces
@@ -18,7 +18,7 @@ install: $(STAMP)
 $(STAMP): pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test,ros]'
+	$(PY) -m pip install --quiet -e '.[test,ros,study,cluster]'
 	@rm -f $(VENV)/.installed-*
 	@touch $@
 
@@ -39,6 +39,12 @@ demo: install
 bench: install
 	$(PY) -m pip install --quiet -e '.[bench]'
 	$(PY) bench/run.py --out bench/results.json
+
+# The randomised study of issue 6 (≈ 3 min for 300 passes on 2 cores); `make study PASSES=20` is a smoke run.
+PASSES ?= 300
+SEED   ?= 0
+study: install
+	$(VENV)/bin/scourwatch study --passes $(PASSES) --seed $(SEED) --out out/study
 
 sample-bag: install
 	rm -rf bags/sample

@@ -1,4 +1,15 @@
-"""Healthy baseline per (sensor, mode): mean and scatter of the frequencies of healthy passes."""
+"""Healthy baseline per (sensor, mode) and the alarm rule calibrated to a false-alarm rate.
+
+Each healthy window gives a frequency f_j and its own σ_j (the identification's uncertainty, known
+up to a common scale: a weakly excited pass gives a wide σ). The baseline keeps the weighted mean
+μ = Σ f_j/σ_j² / Σ 1/σ_j² and the scale s² = Σ ((f_j − μ)/σ_j)² / (n − 1). A new window's score
+
+    z = (f − μ) / (s · √(σ² + 1/Σ σ_j⁻²))
+
+is then Student-t with n − 1 degrees of freedom on a healthy bridge (exactly, for Gaussian errors),
+so thresholds follow from the target false-alarm rate instead of being set by hand. Methods with
+no per-window σ (FFT peaks) use σ_j = 1 and the rule reduces to the classical prediction interval.
+"""
 
 from __future__ import annotations
 
@@ -7,42 +18,115 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import scipy.stats
+
+
+@dataclass(frozen=True)
+class Score:
+    z: float
+    """Standardised shift; Student-t(dof) on a healthy bridge."""
+    dof: int
+    shift_percent: float
+    sigma_percent: float
+    """1σ of this shift as a % of the baseline mean (scale, window and mean uncertainty)."""
+
 
 @dataclass
 class Baseline:
-    samples: dict[str, list[float]] = field(default_factory=dict)
-    """'S1/M4' → identified frequencies (Hz) of the healthy passes."""
+    samples: dict[str, list[list[float]]] = field(default_factory=dict)
+    """'S1/M4' → [[frequency Hz, σ Hz], …] of the healthy windows (σ NaN: unknown)."""
 
     @staticmethod
     def key(sensor: str, mode: str) -> str:
         return f"{sensor}/{mode}"
 
-    def add(self, sensor: str, mode: str, frequency_hz: float) -> None:
+    def add(self, sensor: str, mode: str, frequency_hz: float, sigma_hz: float = math.nan) -> None:
         if math.isfinite(frequency_hz):
-            self.samples.setdefault(self.key(sensor, mode), []).append(float(frequency_hz))
+            self.samples.setdefault(self.key(sensor, mode), []).append([float(frequency_hz), float(sigma_hz)])
 
     def mean(self, sensor: str, mode: str) -> float | None:
         v = self.samples.get(self.key(sensor, mode))
-        return sum(v) / len(v) if v else None
+        if not v:
+            return None
+        return self._stats(v, all(math.isfinite(s) and s > 0 for _, s in v))[0] if len(v) > 1 else v[0][0]
 
     def std(self, sensor: str, mode: str) -> float:
+        """Plain sample standard deviation of the healthy frequencies, Hz (for reports)."""
         v = self.samples.get(self.key(sensor, mode), [])
         if len(v) < 2:
             return 0.0
-        m = sum(v) / len(v)
-        return math.sqrt(sum((x - m) ** 2 for x in v) / (len(v) - 1))
+        m = sum(f for f, _ in v) / len(v)
+        return math.sqrt(sum((f - m) ** 2 for f, _ in v) / (len(v) - 1))
 
     def count(self, sensor: str, mode: str) -> int:
         return len(self.samples.get(self.key(sensor, mode), []))
 
+    def _stats(self, v: list[list[float]], weighted: bool) -> tuple[float, float, float, int]:
+        """μ, s², Σw and n over the healthy windows, outliers beyond 4 robust scales left out.
+
+        A healthy window whose mode was barely excited can still come with an over-optimistic σ;
+        one such window would inflate s and blind the alarm. Gaussian data lose nothing at 4σ.
+        Below 8 windows a robust scale is too rough to clip by, so nothing is left out.
+        """
+        f = [x for x, _ in v]
+        w = [1.0 / sg**2 for _, sg in v] if weighted else [1.0] * len(v)
+        med = sorted(f)[len(f) // 2]
+        r = [(fi - med) * math.sqrt(wi) for fi, wi in zip(f, w, strict=True)]
+        mad = sorted(abs(x) for x in r)[len(r) // 2] * 1.4826
+        keep = [i for i, x in enumerate(r) if len(r) < 8 or mad == 0 or abs(x) <= 4.0 * mad]
+        if len(keep) < 2:
+            keep = list(range(len(f)))
+        sw = sum(w[i] for i in keep)
+        mu = sum(w[i] * f[i] for i in keep) / sw
+        scale2 = sum(w[i] * (f[i] - mu) ** 2 for i in keep) / (len(keep) - 1)
+        return mu, scale2, sw, len(keep)
+
+    def score(self, sensor: str, mode: str, frequency_hz: float, sigma_hz: float = math.nan) -> Score | None:
+        """This window's standardised shift against the baseline (None: fewer than 2 healthy windows)."""
+        v = self.samples.get(self.key(sensor, mode), [])
+        if len(v) < 2 or not math.isfinite(frequency_hz):
+            return None
+        weighted = all(math.isfinite(s) and s > 0 for _, s in v)
+        if weighted and not (math.isfinite(sigma_hz) and sigma_hz > 0):
+            return None  # the baseline is weighted; a window without its own σ cannot be scored
+        mu, scale2, sw, n = self._stats(v, weighted)
+        var_window = sigma_hz**2 if weighted else 1.0
+        sd = math.sqrt(max(scale2, 1e-300) * (var_window + 1.0 / sw))
+        return Score(
+            z=(frequency_hz - mu) / sd,
+            dof=n - 1,
+            shift_percent=100.0 * (frequency_hz - mu) / mu,
+            sigma_percent=100.0 * sd / mu,
+        )
+
     def save(self, path: str | Path) -> None:
-        Path(path).write_text(json.dumps({"version": 1, "samples": self.samples}, indent=1))
+        Path(path).write_text(json.dumps({"version": 2, "samples": self.samples}, indent=1))
 
     @classmethod
     def load(cls, path: str | Path) -> Baseline:
         try:
             data = json.loads(Path(path).read_text())
-            samples = {str(k): [float(x) for x in v] for k, v in data["samples"].items()}
-        except (OSError, ValueError, KeyError, TypeError) as exc:
+            samples: dict[str, list[list[float]]] = {}
+            for k, v in data["samples"].items():
+                # version 1 kept frequencies only
+                samples[str(k)] = [
+                    [float(x), math.nan] if not isinstance(x, list) else [float(x[0]), float(x[1])] for x in v
+                ]
+        except (OSError, ValueError, KeyError, TypeError, IndexError) as exc:
             raise ValueError(f"{path}: not a scourwatch baseline ({exc})") from None
         return cls(samples)
+
+
+def threshold(false_alarm_rate: float, n_tests: int, dof: int, persist: int = 1) -> float:
+    """One-sided z threshold so that a healthy window alarms with probability ``false_alarm_rate``.
+
+    ``n_tests`` independent scores are watched (Šidák split); an alarm needs ``persist``
+    consecutive windows beyond it, so each window may exceed with rate^(1/persist).
+    """
+    if not 0 < false_alarm_rate < 1:
+        raise ValueError(f"false_alarm_rate = {false_alarm_rate}: must be in (0, 1)")
+    if n_tests < 1 or dof < 1 or persist < 1:
+        raise ValueError("n_tests, dof and persist must be ≥ 1")
+    per_window = false_alarm_rate ** (1.0 / persist)
+    per_test = 1.0 - (1.0 - per_window) ** (1.0 / n_tests)
+    return float(-scipy.stats.t.ppf(per_test, dof))

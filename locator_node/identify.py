@@ -33,6 +33,9 @@ class ModeEstimate:
     quality: float
     """0..1: share of the windowed signal's energy the fitted model explains."""
     method: str
+    sigma_hz: float = float("nan")
+    """This window's own frequency uncertainty (1σ, Hz): Cramér–Rao bound of a damped sinusoid
+    at the fit's residual noise, plus the spread over model orders (stabilisation). NaN: unknown."""
 
 
 def _decimate(x: NDArray[np.float64], fs: float, f_max: float) -> tuple[NDArray[np.float64], float]:
@@ -144,3 +147,104 @@ def fft_peak(
             freq += float(0.5 * (a - c) / denom) * (f[1] - f[0])
     quality = float(spec[k] ** 2 / max(np.sum(spec[sel] ** 2), 1e-300))
     return ModeEstimate(freq, float("nan"), quality, "fft")
+
+
+def crlb_sigma_hz(
+    amplitude: float, damping_ratio: float, frequency_hz: float, noise_sigma: float, fs: float, n: int
+) -> float:
+    """Cramér–Rao bound on the frequency (Hz) of A·e^(−t/τ)·cos(ωt+φ) in white noise of σ per sample.
+
+    Fisher information of ω ≈ A²/(2σ²)·Σ t_k² e^(−2t_k/τ) (phase and decay decoupled), which is
+    what makes the heavily damped local modes hard: their information dies with τ ≈ 0.2–0.4 s.
+    """
+    if not (amplitude > 0 and noise_sigma > 0):
+        return float("nan")
+    w = 2 * math.pi * frequency_hz
+    tau = 1.0 / max(damping_ratio * w, 1e-9)
+    t = np.arange(n) / fs
+    info = amplitude**2 / (2 * noise_sigma**2) * float(np.sum(t**2 * np.exp(-2 * t / tau)))
+    return float(1.0 / (2 * math.pi * math.sqrt(info))) if info > 0 else float("nan")
+
+
+def white_noise_sigma(x: NDArray[np.float64], fs: float) -> float:
+    """σ per sample of the white measurement noise in x, read off its top 40 % of bandwidth
+    (above 0.6 × Nyquist the Rayleigh-damped structure has nothing left)."""
+    sos = scipy.signal.butter(8, 0.6 * fs / 2, "highpass", fs=fs, output="sos")
+    return float(np.std(scipy.signal.sosfilt(sos, x)[64:]) / math.sqrt(0.4))
+
+
+def _decimated(x: NDArray[np.float64], fs: float, fs_target: float) -> tuple[NDArray[np.float64], float]:
+    """Causal anti-alias low-pass (8th-order Butterworth at 0.4 × the new rate) and decimation.
+
+    Causal, not zero-phase: a free decay through a linear filter is still a sum of the same poles
+    (plus the filter's own, fast-dying ones), whereas filtfilt's backward pass smears the start of
+    the window, where the local modes keep all their information.
+    """
+    q = max(1, round(fs / fs_target))
+    if q == 1:
+        return x, fs
+    sos = scipy.signal.butter(8, 0.4 * fs / q, fs=fs, output="sos")
+    return scipy.signal.sosfilt(sos, x)[::q], fs / q
+
+
+def free_decay_mode(
+    x: NDArray[np.float64],
+    fs: float,
+    band_hz: tuple[float, float],
+    window_s: float,
+    fs_target: float,
+    orders: tuple[int, ...] = (24, 30, 36),
+    max_damping: float = 0.2,
+    exclude_hz: tuple[tuple[float, float], ...] = (),
+) -> ModeEstimate | None:
+    """One mode from a free decay: matrix pencil of the whole (decimated) signal at several model
+    orders, with a stabilisation rule.
+
+    Per order, the pole in ``band_hz`` (outside ``exclude_hz``) carrying the most energy (A²τ) is
+    taken — at its own sensor a local mode dominates its band whichever way scour moved it; the
+    mode counts as identified when at least two orders agree within 1 % — a noise pole does not
+    persist across orders. The estimate is the median over the stable orders; ``sigma_hz`` is the
+    Cramér–Rao bound at the residual noise of the middle order combined with the spread over orders.
+    No band-pass: the pencil models every mode present, so neighbours do not bias this one.
+    """
+    lo, hi = band_hz
+    if not 0 < lo < hi < fs / 2:
+        raise ValueError(f"band {band_hz} Hz must lie in (0, {fs / 2}) Hz")
+    x = np.asarray(x, dtype=np.float64)
+    if x.size < 16 or not np.all(np.isfinite(x)):
+        return None
+    y, fs_d = _decimated(x[: round(window_s * fs) + 1], fs, fs_target)
+    n = y.size
+    picks: list[tuple[Pole, float, int]] = []
+    for order in orders:
+        try:
+            poles, explained = matrix_pencil(y, fs_d, order=order)
+        except (ValueError, np.linalg.LinAlgError):
+            continue
+        inside = [
+            p
+            for p in poles
+            if lo <= p.frequency_hz <= hi
+            and 0 < p.damping_ratio < max_damping
+            and not any(a <= p.frequency_hz <= b for a, b in exclude_hz)
+        ]
+        if inside:
+            best = max(inside, key=lambda p: p.amplitude**2 / (p.damping_ratio * p.frequency_hz))
+            picks.append((best, explained, order))
+    if not picks:
+        return None
+    f_all = np.array([p.frequency_hz for p, _, _ in picks])
+    med = float(np.median(f_all))
+    stable = [(p, e, o) for p, e, o in picks if abs(p.frequency_hz - med) <= 0.01 * med]
+    if len(stable) < min(2, len(orders)):
+        return None
+    f = np.array([p.frequency_hz for p, _, _ in stable])
+    freq = float(np.median(f))
+    zeta = float(np.median([p.damping_ratio for p, _, _ in stable]))
+    amp = float(np.median([p.amplitude for p, _, _ in stable]))
+    explained = float(np.median([e for _, e, _ in stable]))
+    crlb = crlb_sigma_hz(amp, zeta, freq, white_noise_sigma(x, fs) * math.sqrt(0.8 * fs_d / fs), fs_d, n)
+    spread = float(np.std(f, ddof=1)) if f.size > 1 else 0.0
+    sigma = math.sqrt(crlb**2 + spread**2) if math.isfinite(crlb) else float("nan")
+    quality = float(np.clip(explained, 0.0, 1.0)) * len(stable) / len(orders)
+    return ModeEstimate(freq, zeta, quality, "pencil", sigma)

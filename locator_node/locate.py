@@ -1,19 +1,26 @@
-"""From free-vibration windows to modal estimates and a scour location.
+"""From free-vibration windows to modal estimates, a calibrated alarm, a location and a depth.
 
 Which local mode moved says where (paper §4.3): M4 at S1 → LHS abutment, M5 at S3 → RHS abutment,
-M6 at S4 → pier. M1 (global sway) is tracked at every sensor and reported, but it moves for scour
-anywhere, so it never decides the location.
+M6 at S4 → pier. M1 (global sway) rings for the whole window, so it is identified far more sharply
+and moves for scour anywhere (0.8 % for 0.5 m at the pier): it raises the alarm for small scour,
+and the inversion through the FE model's shift map (``depth.invert``) uses all four modes to say
+which support(s) and how deep.
+
+Alarm: a mode's standardised shift beyond the threshold that the target false-alarm rate gives
+(``baseline.threshold``); scour only lowers frequencies, so the test is one-sided.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
 
-from locator_node.baseline import Baseline
-from locator_node.identify import ModeEstimate, fft_peak, identify_mode
+from locator_node.baseline import Baseline, Score, threshold
+from locator_node.depth import Observation, ShiftModel, invert
+from locator_node.identify import ModeEstimate, fft_peak, free_decay_mode
 
 
 @dataclass(frozen=True)
@@ -21,38 +28,53 @@ class TrackedMode:
     mode: str
     sensor: str
     support: str | None
-    """The support whose scour this mode reveals (None: global, never decides the location)."""
+    """The support whose scour this mode reveals (None: global)."""
     window_s: float
-    """How much of the free vibration to fit: M1 rings 32 s, local modes die within ~1 s."""
+    """How much free vibration to fit: M1 rings for the whole window, local modes die within ~1 s."""
     band: tuple[float, float]
     """Search band as factors of the reference frequency (scour only lowers frequencies)."""
     exclude: tuple[str, ...] = ()
     """Modes whose reference ± 3 % is left out of the band (a strong global neighbour)."""
+    fs_hz: float = 250.0
+    """Rate the window is decimated to before the pencil."""
+    orders: tuple[int, ...] = (24, 30, 36)
+    """Model orders of the stabilisation rule."""
 
 
+_M1 = dict(window_s=16.0, band=(0.6, 1.1), fs_hz=20.0, orders=(12, 16, 20))
+_LOCAL = dict(window_s=1.5, fs_hz=250.0, orders=(24, 30, 36))
 PLAN: tuple[TrackedMode, ...] = (
-    TrackedMode("M1", "S2", None, 32.0, (0.6, 1.1)),
-    TrackedMode("M1", "S1", None, 32.0, (0.6, 1.1)),
-    TrackedMode("M1", "S3", None, 32.0, (0.6, 1.1)),
-    TrackedMode("M1", "S4", None, 32.0, (0.6, 1.1)),
-    TrackedMode("M4", "S1", "lhs", 3.0, (0.55, 1.04), ("M3",)),
-    TrackedMode("M5", "S3", "rhs", 3.0, (0.55, 1.04), ("M3",)),
-    TrackedMode("M6", "S4", "pier", 3.0, (0.7, 1.04)),
+    TrackedMode("M1", "S2", None, **_M1),  # type: ignore[arg-type]
+    TrackedMode("M1", "S1", None, **_M1),  # type: ignore[arg-type]
+    TrackedMode("M1", "S3", None, **_M1),  # type: ignore[arg-type]
+    TrackedMode("M1", "S4", None, **_M1),  # type: ignore[arg-type]
+    TrackedMode("M4", "S1", "lhs", band=(0.6, 1.02), exclude=("M3",), **_LOCAL),  # type: ignore[arg-type]
+    TrackedMode("M5", "S3", "rhs", band=(0.6, 1.02), exclude=("M3",), **_LOCAL),  # type: ignore[arg-type]
+    TrackedMode("M6", "S4", "pier", band=(0.7, 1.02), **_LOCAL),  # type: ignore[arg-type]
 )
+DECISION_MODES = ("M1", "M4", "M5", "M6")
+"""One observation per mode enters the alarm and the inversion (M1: the sharpest sensor's)."""
 
 
 @dataclass(frozen=True)
 class LocatorConfig:
     baseline_passes: int = 3
-    min_shift_percent: float = 1.5
-    """A local mode must drop at least this much (and k_sigma scatters) to raise an alarm."""
-    k_sigma: float = 5.0
+    false_alarm_rate: float = 0.01
+    """Target probability that a healthy window raises an alarm; sets the z threshold."""
+    persist: int = 1
+    """Consecutive alarming windows needed before an alert."""
     method: str = "pencil"
-    """'pencil' (matrix pencil, default) or 'fft' (interpolated FFT peak, the comparison)."""
+    """'pencil' (stabilised matrix pencil, default) or 'fft' (interpolated FFT peak, the comparison)."""
+    model_error: float = 0.03
+    """Relative error allowed on the FE model's predicted shifts in the inversion."""
 
     def __post_init__(self) -> None:
-        if self.baseline_passes < 1:
-            raise ValueError(f"baseline_passes = {self.baseline_passes}: must be ≥ 1")
+        if self.baseline_passes < 2:
+            raise ValueError(f"baseline_passes = {self.baseline_passes}: must be ≥ 2 (a scatter needs two)")
+        if not 0 < self.false_alarm_rate < 1:
+            raise ValueError(f"false_alarm_rate = {self.false_alarm_rate}: must be in (0, 1)")
+        if self.persist < 1:
+            raise ValueError(f"persist = {self.persist}: must be ≥ 1")
         if self.method not in ("pencil", "fft"):
             raise ValueError(f"method = {self.method!r}: choose pencil or fft")
 
@@ -66,6 +88,8 @@ class Estimate:
     quality: float
     shift_percent: float
     valid: bool
+    sigma_hz: float = math.nan
+    z: float = math.nan
 
 
 @dataclass
@@ -74,10 +98,17 @@ class WindowResult:
     learning: bool
     """True while the baseline is still being learnt (no alert can come from this window)."""
     supports: list[str] = field(default_factory=list)
-    """Supports whose local mode moved beyond its threshold."""
+    """Supports the inversion found scoured (empty: no alarm)."""
     shifts_percent: dict[str, float] = field(default_factory=dict)
+    """The decision modes' shifts from the baseline, %."""
     confidence: float = 0.0
     sensors_used: list[str] = field(default_factory=list)
+    depths_m: dict[str, float] = field(default_factory=dict)
+    depth_sigma_m: dict[str, float] = field(default_factory=dict)
+    z_scores: dict[str, float] = field(default_factory=dict)
+    threshold_z: float = math.nan
+    alarm: bool = False
+    """Some decision mode beyond threshold in this window (an alert needs ``persist`` of these)."""
 
     @property
     def location(self) -> str:
@@ -95,6 +126,7 @@ class Locator:
         config: LocatorConfig | None = None,
         baseline: Baseline | None = None,
         plan: tuple[TrackedMode, ...] = PLAN,
+        shift_model: ShiftModel | None = None,
     ) -> None:
         missing = {m.mode for m in plan} - set(reference_hz)
         if missing or "M3" not in reference_hz:
@@ -105,61 +137,100 @@ class Locator:
         self.config = config or LocatorConfig()
         self.baseline = baseline or Baseline()
         self.plan = plan
+        self._shift_model = shift_model
+        self._alarm_run = 0
+        self.windows_learnt = max((self.baseline.count(m.sensor, m.mode) for m in plan), default=0)
+        """Healthy windows taught so far (a mode missing from some of them does not prolong learning)."""
+
+    @property
+    def shift_model(self) -> ShiftModel:
+        if self._shift_model is None:
+            self._shift_model = ShiftModel()
+        return self._shift_model
 
     def _reference(self, m: TrackedMode) -> float:
         mean = self.baseline.mean(m.sensor, m.mode)
         return mean if mean is not None else self.reference_hz[m.mode]
 
     def identify(self, m: TrackedMode, x: NDArray[np.float64], fs: float) -> ModeEstimate | None:
-        n = min(x.size, round(m.window_s * fs))
-        f0 = self._reference(m)
+        f0 = self.reference_hz[m.mode]
         band = (m.band[0] * f0, m.band[1] * f0)
-        if self.config.method == "fft":
-            return fft_peak(x[:n], fs, band)
         exclude = tuple((0.97 * self.reference_hz[e], 1.03 * self.reference_hz[e]) for e in m.exclude)
-        return identify_mode(x[:n], fs, band, exclude)
+        if self.config.method == "fft":
+            return fft_peak(x[: round(32.0 * fs)], fs, band)
+        return free_decay_mode(x, fs, band, m.window_s, m.fs_hz, m.orders, exclude_hz=exclude)
+
+    def identify_all(self, windows: dict[str, NDArray[np.float64]], fs: float) -> list[ModeEstimate | None]:
+        """Every tracked mode of the plan from one pass's windows (no baseline needed)."""
+        return [self.identify(m, windows[m.sensor], fs) if m.sensor in windows else None for m in self.plan]
 
     def learning(self) -> bool:
-        return any(self.baseline.count(m.sensor, m.mode) < self.config.baseline_passes for m in self.plan)
+        return self.windows_learnt < self.config.baseline_passes
+
+    def threshold_z(self, dof: int) -> float:
+        return threshold(self.config.false_alarm_rate, len(DECISION_MODES), max(dof, 1), self.config.persist)
 
     def process(self, windows: dict[str, NDArray[np.float64]], fs: float) -> WindowResult:
         """``windows``: sensor → free vibration from the departure on (≥ the longest window_s)."""
+        return self.decide(self.identify_all(windows, fs))
+
+    def decide(self, found: list[ModeEstimate | None]) -> WindowResult:
+        """Baseline update or alarm, location and depth from the plan's estimates (same order)."""
         learning = self.learning()
         estimates: list[Estimate] = []
-        supports: list[str] = []
-        shifts: dict[str, float] = {}
-        margins: list[float] = []
-        for m in self.plan:
-            x = windows.get(m.sensor)
-            est = self.identify(m, x, fs) if x is not None else None
+        scores: dict[tuple[str, str], Score] = {}
+        for m, est in zip(self.plan, found, strict=True):
             if est is None:
-                estimates.append(
-                    Estimate(m.mode, m.sensor, float("nan"), float("nan"), 0.0, float("nan"), False)
-                )
+                estimates.append(Estimate(m.mode, m.sensor, math.nan, math.nan, 0.0, math.nan, False))
                 continue
-            mean = self.baseline.mean(m.sensor, m.mode)
-            shift = 100.0 * (est.frequency_hz - mean) / mean if (mean and not learning) else float("nan")
+            sc = None if learning else self.baseline.score(m.sensor, m.mode, est.frequency_hz, est.sigma_hz)
+            if sc is not None:
+                scores[(m.mode, m.sensor)] = sc
             estimates.append(
-                Estimate(m.mode, m.sensor, est.frequency_hz, est.damping_ratio, est.quality, shift, True)
+                Estimate(
+                    m.mode,
+                    m.sensor,
+                    est.frequency_hz,
+                    est.damping_ratio,
+                    est.quality,
+                    sc.shift_percent if sc else math.nan,
+                    True,
+                    est.sigma_hz,
+                    sc.z if sc else math.nan,
+                )
             )
-            if learning or mean is None:
-                continue
-            if (m.mode == "M1" and m.sensor == "S2") or m.support is not None:
-                shifts[m.mode] = shift
-            if m.support is None:
-                continue
-            scatter = 100.0 * self.baseline.std(m.sensor, m.mode) / mean
-            threshold = max(self.config.min_shift_percent, self.config.k_sigma * scatter)
-            if shift < -threshold:
-                supports.append(m.support)
-                margins.append(-shift / threshold)
+        used = sorted({e.sensor for e in estimates if e.valid})
         if learning:
             for e in estimates:
                 if e.valid:
-                    self.baseline.add(e.sensor, e.mode, e.frequency_hz)
-        used = sorted({e.sensor for e in estimates if e.valid})
-        confidence = float(np.clip(1.0 - 1.0 / min(margins), 0.0, 1.0)) if margins else 0.0
-        order = {"lhs": 0, "pier": 1, "rhs": 2}
-        return WindowResult(
-            estimates, learning, sorted(supports, key=order.__getitem__), shifts, confidence, used
+                    self.baseline.add(e.sensor, e.mode, e.frequency_hz, e.sigma_hz)
+            self.windows_learnt += 1
+            return WindowResult(estimates, True, sensors_used=used)
+        # One observation per decision mode: the sensor with the smallest σ of its shift.
+        obs: dict[str, tuple[str, Score]] = {}
+        for (mode, sensor), sc in scores.items():
+            if mode in DECISION_MODES and (mode not in obs or sc.sigma_percent < obs[mode][1].sigma_percent):
+                obs[mode] = (sensor, sc)
+        # Each mode's own threshold: its t distribution has the dof of its own baseline.
+        z_star = {m: self.threshold_z(sc.dof) for m, (_, sc) in obs.items()}
+        result = WindowResult(
+            estimates,
+            False,
+            sensors_used=used,
+            threshold_z=max(z_star.values(), default=math.nan),
+            shifts_percent={m: obs[m][1].shift_percent for m in DECISION_MODES if m in obs},
+            z_scores={m: obs[m][1].z for m in DECISION_MODES if m in obs},
         )
+        result.alarm = any(sc.z < -z_star[m] for m, (_, sc) in obs.items())
+        self._alarm_run = self._alarm_run + 1 if result.alarm else 0
+        if self._alarm_run >= self.config.persist:
+            inv = invert(
+                self.shift_model,
+                {m: Observation(sc.shift_percent, sc.sigma_percent) for m, (_, sc) in obs.items()},
+                self.config.model_error,
+            )
+            result.supports = inv.supports
+            result.depths_m = {s: inv.depths_m[s] for s in inv.supports}
+            result.depth_sigma_m = {s: inv.sigma_m[s] for s in inv.supports}
+            result.confidence = inv.confidence
+        return result

@@ -44,11 +44,13 @@ class LocatorNode(ScourNode):
         d("window_s", 32.0, ParameterDescriptor(description="free vibration taken after each departure, s"))
         d("method", "pencil", ParameterDescriptor(description="pencil (parametric) or fft"))
         d(
-            "min_shift_percent",
-            1.5,
-            ParameterDescriptor(description="smallest local-mode drop that alarms, %"),
+            "false_alarm_rate",
+            0.01,
+            ParameterDescriptor(
+                description="target probability that a healthy pass alarms; sets the threshold"
+            ),
         )
-        d("k_sigma", 5.0, ParameterDescriptor(description="alarm beyond k × baseline scatter"))
+        d("persist", 1, ParameterDescriptor(description="consecutive alarming passes before an alert"))
         d("baseline_file", "", ParameterDescriptor(description="load the baseline from here if it exists"))
         d("save_baseline_file", "", ParameterDescriptor(description="save the baseline here once learnt"))
         d(
@@ -70,8 +72,8 @@ class LocatorNode(ScourNode):
             reference,
             LocatorConfig(
                 baseline_passes=int(p("baseline_passes").value),
-                min_shift_percent=float(p("min_shift_percent").value),
-                k_sigma=float(p("k_sigma").value),
+                false_alarm_rate=float(p("false_alarm_rate").value),
+                persist=int(p("persist").value),
                 method=str(p("method").value),
             ),
             baseline,
@@ -199,6 +201,7 @@ class LocatorNode(ScourNode):
             m.sensor_id, m.mode = e.sensor, e.mode
             m.frequency_hz, m.damping_ratio, m.quality = e.frequency_hz, e.damping_ratio, e.quality
             m.shift_percent, m.valid = e.shift_percent, e.valid
+            m.sigma_hz, m.z = e.sigma_hz, e.z
             msg.estimates.append(m)
         self.publish(self.modes_pub, msg)
         if result.learning and not self.locator.learning() and self.save_baseline:
@@ -214,11 +217,19 @@ class LocatorNode(ScourNode):
             alert.shifts_percent = [float(v) for v in result.shifts_percent.values()]
             alert.sensors_used = list(result.sensors_used)
             alert.confidence = result.confidence
+            alert.depths_m = [float(result.depths_m[s]) for s in result.supports]
+            alert.depth_sigma_m = [float(result.depth_sigma_m[s]) for s in result.supports]
             alert.window_start_s, alert.window_end_s = t_start, t_end
             self.publish(self.alert_pub, alert)
             self.alerts += 1
             shifts = ", ".join(f"{k} {v:+.2f} %" for k, v in result.shifts_percent.items())
-            self.get_logger().warning(f"pass {pass_id}: SCOUR at {result.location} ({shifts})")
+            depths = ", ".join(
+                f"{s} {result.depths_m[s]:.2f} ± {result.depth_sigma_m[s]:.2f} m" for s in result.supports
+            )
+            self.get_logger().warning(
+                f"pass {pass_id}: SCOUR at {result.location}: {depths} "
+                f"(confidence {result.confidence:.3f}; {shifts})"
+            )
         else:
             state = "learning baseline" if result.learning else "no scour"
             self.get_logger().info(f"pass {pass_id}: {state}")

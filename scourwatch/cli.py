@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -181,7 +182,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     if bag is not None:
         print(f"bag: {bag}")
     if args.alerts_json:
-        keys = ("pass", "location", "supports", "shifts_percent", "stamp")
+        keys = ("pass", "location", "supports", "depths_m", "depth_sigma_m", "shifts_percent", "stamp")
         Path(args.alerts_json).write_text(
             json.dumps([{k: a[k] for k in keys} for a in result.alerts], indent=1)
         )
@@ -234,6 +235,50 @@ def cmd_plot(args: argparse.Namespace) -> int:
 
     for path in plot_bag(Path(args.bag), Path(args.out)):
         print(f"wrote {path}")
+    return 0
+
+
+def cmd_study(args: argparse.Namespace) -> int:
+    import time
+
+    from scourwatch.study import StudyConfig, dask_runner, decide, local_runner, run_study
+    from scourwatch.study_report import write_report
+
+    if args.passes < 1 or args.baseline_passes < 2:
+        raise UsageError("study: --passes must be ≥ 1 and --baseline-passes ≥ 2")
+    if args.workers is not None and args.workers < 1:
+        raise UsageError("study: --workers must be ≥ 1")
+    config = StudyConfig(
+        passes=args.passes,
+        seed=args.seed,
+        baseline_passes=args.baseline_passes,
+        ssi=not args.no_ssi,
+        false_alarm_rate=args.false_alarm_rate,
+    )
+    out = Path(args.out)
+    t0 = time.perf_counter()
+    if args.scheduler:
+        runner, name = dask_runner(args.scheduler), f"Dask scheduler {args.scheduler}"
+    else:
+        runner, name = (
+            local_runner(args.workers),
+            f"{args.workers or os.cpu_count()} local worker process(es)",
+        )
+    try:
+        results = run_study(config, runner, progress=not args.quiet)
+    except RuntimeError as exc:
+        print(f"scourwatch study: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    outcomes = decide(results, config)
+    wall = time.perf_counter() - t0
+    payload = write_report(out, config, results, outcomes, wall, name, with_fig13=not args.no_fig13)
+    s = payload["summary"]
+    rates = ", ".join(f"{d} m {100 * v['rate']:.1f} %" for d, v in s["located_per_depth"].items())
+    print(
+        f"{len(outcomes)} test passes in {wall:.0f} s: located {rates}; false alarms "
+        f"{s['false_alarms']}/{s['healthy_passes']}; depth ±0.25 m {100 * s['depth_within_0.25m']:.0f} %"
+    )
+    print(f"wrote {out / 'report.md'}")
     return 0
 
 
@@ -296,6 +341,21 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("bag")
     b.add_argument("--out", help="the recovered bag (default BAG_recovered)")
     p.set_defaults(func=cmd_bag)
+
+    p = sub.add_parser("study", help="randomised passes: location rate per depth, false alarms, report.md")
+    p.add_argument("--passes", type=int, default=300, help="randomised test passes (default 300)")
+    p.add_argument("--baseline-passes", type=int, default=30, help="healthy passes first (default 30)")
+    p.add_argument("--seed", type=int, default=0, help="seed of every draw (default 0)")
+    p.add_argument("--out", required=True, metavar="DIR", help="report.md, plots and results.json go here")
+    p.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="run the passes on this Dask scheduler instead")
+    p.add_argument(
+        "--false-alarm-rate", type=float, default=0.01, help="target per healthy pass (default 0.01)"
+    )
+    p.add_argument("--no-ssi", action="store_true", help="skip the pyoma2 SSI-cov comparison")
+    p.add_argument("--no-fig13", action="store_true", help="skip rebuilding the paper's Fig. 13")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_study)
 
     p = sub.add_parser("plot", help="spectra of each free-vibration window and the frequency-shift chart")
     p.add_argument("bag")

@@ -199,6 +199,8 @@ def run_graph(
             "shifts_percent": {m: float(v) for m, v in zip(msg.modes, msg.shifts_percent, strict=False)},
             "sensors_used": list(msg.sensors_used),
             "confidence": float(msg.confidence),
+            "depths_m": dict(zip(msg.supports, (float(d) for d in msg.depths_m), strict=False)),
+            "depth_sigma_m": dict(zip(msg.supports, (float(d) for d in msg.depth_sigma_m), strict=False)),
             "stamp": stamp_to_seconds(msg.header.stamp),
         }
         if any(x["pass"] == a["pass"] for x in result.alerts):
@@ -305,7 +307,12 @@ def _stop(nodes: list[NodeProcess], grace_s: float = 5.0) -> None:
 def format_alert(a: dict[str, Any]) -> str:
     shifts = ", ".join(f"{m} {v:+.2f} %" for m, v in a["shifts_percent"].items() if not math.isnan(v))
     where = {"lhs": "LHS abutment", "pier": "pier", "rhs": "RHS abutment", "several": "several supports"}
+    depths = ", ".join(
+        f"{s} {a['depths_m'][s]:.2f} ± {a['depth_sigma_m'].get(s, float('nan')):.2f} m"
+        for s in a["supports"]
+        if s in a.get("depths_m", {})
+    )
     return (
         f"ALERT pass {a['pass']}: scour at {where.get(a['location'], a['location'])} "
-        f"({', '.join(a['supports'])}) — {shifts}; confidence {a['confidence']:.2f}"
+        f"({depths or ', '.join(a['supports'])}) — {shifts}; confidence {a['confidence']:.2f}"
     )

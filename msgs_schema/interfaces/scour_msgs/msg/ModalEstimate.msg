@@ -9,3 +9,7 @@ float64 quality
 # Shift from the baseline, % (NaN while the baseline is being learnt)
 float64 shift_percent
 bool valid
+# This window's own 1σ frequency uncertainty, Hz (NaN: unknown, e.g. FFT)
+float64 sigma_hz
+# Standardised shift against the baseline (Student-t on a healthy bridge; NaN while learning)
+float64 z

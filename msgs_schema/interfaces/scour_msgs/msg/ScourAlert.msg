@@ -14,6 +14,10 @@ string[] modes
 float64[] shifts_percent
 # Sensors whose windows were used
 string[] sensors_used
+# Posterior probability of these supports against the best other set (equal priors)
 float64 confidence
+# Estimated scour depth per support in `supports` (m below the pile head) and its 1σ
+float64[] depths_m
+float64[] depth_sigma_m
 float64 window_start_s
 float64 window_end_s

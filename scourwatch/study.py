@@ -1,0 +1,438 @@
+"""The randomised study: how small a scour the graph's own cores locate, and how often they cry wolf.
+
+Every pass runs the very code the nodes run (VBI core → seeded noise → departure detector →
+identification), in worker processes or on a Dask cluster. Workers only identify; the decisions
+(baseline, alarm, inversion) are taken afterwards in pass order in this process, so the result is
+the same whichever runner did the work and in whichever order the passes finished.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import multiprocessing
+import os
+import time
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from scour_sim_node.config import SUPPORTS, PassSpec, ScourState
+
+LOCATIONS = ("none", "lhs", "pier", "rhs", "several")
+DEPTHS_M = (0.5, 1.0, 2.0, 5.0)
+FS = 1000.0
+
+
+@dataclass(frozen=True)
+class StudyConfig:
+    passes: int = 200
+    """Randomised test passes (on top of the healthy baseline passes)."""
+    seed: int = 0
+    baseline_passes: int = 30
+    speed_kmh: tuple[float, float] = (30.0, 100.0)
+    roads: tuple[str, ...] = ("A", "B", "C")
+    snr: tuple[float, float] = (5.0, 20.0)
+    mass_factor: tuple[float, float] = (0.8, 1.2)
+    locations: tuple[str, ...] = LOCATIONS
+    depths_m: tuple[float, ...] = DEPTHS_M
+    false_alarm_rate: float = 0.01
+    ssi: bool = True
+    """Also identify with pyoma2's SSI-cov (when installed) for the comparison table."""
+
+    def __post_init__(self) -> None:
+        if self.passes < 1 or self.baseline_passes < 2:
+            raise ValueError("passes must be ≥ 1 and baseline_passes ≥ 2")
+        bad = set(self.locations) - set(LOCATIONS)
+        if bad:
+            raise ValueError(f"unknown locations {sorted(bad)}: choose from {', '.join(LOCATIONS)}")
+
+
+@dataclass(frozen=True)
+class Job:
+    index: int
+    role: str
+    """'baseline' (healthy, teaches the locator) or 'test'."""
+    speed_kmh: float
+    road_class: str
+    mass_factor: float
+    snr: float
+    seed: int
+    location: str
+    depths_m: tuple[float, float, float]
+    """Truth, per support (lhs, pier, rhs)."""
+
+    @property
+    def spec(self) -> PassSpec:
+        return PassSpec(
+            self.speed_kmh, self.road_class, self.seed, ScourState(*self.depths_m), self.mass_factor
+        )
+
+
+def draw_jobs(config: StudyConfig) -> list[Job]:
+    """The study's passes: baseline ones first (healthy), then the randomised test passes."""
+    rng = np.random.default_rng(config.seed)
+    jobs = []
+    for i in range(config.baseline_passes + config.passes):
+        role = "baseline" if i < config.baseline_passes else "test"
+        location = "none" if role == "baseline" else str(rng.choice(config.locations))
+        depths = [0.0, 0.0, 0.0]
+        if location in SUPPORTS:
+            depths[SUPPORTS.index(location)] = float(rng.choice(config.depths_m))
+        elif location == "several":
+            chosen = rng.choice(3, size=int(rng.integers(2, 4)), replace=False)
+            uniform = bool(rng.integers(0, 2))  # half like the paper's case D (one depth), half mixed
+            d0 = float(rng.choice(config.depths_m))
+            for k in chosen:
+                depths[int(k)] = d0 if uniform else float(rng.choice(config.depths_m))
+        jobs.append(
+            Job(
+                index=i,
+                role=role,
+                speed_kmh=round(float(rng.uniform(*config.speed_kmh)), 2),
+                road_class=str(rng.choice(config.roads)),
+                mass_factor=round(float(rng.uniform(*config.mass_factor)), 3),
+                snr=round(float(rng.uniform(*config.snr)), 2),
+                seed=int(rng.integers(0, 2**31)),
+                location=location,
+                depths_m=(depths[0], depths[1], depths[2]),
+            )
+        )
+    return jobs
+
+
+@dataclass
+class JobResult:
+    job: Job
+    estimates: dict[str, list[list[float] | None]] = field(default_factory=dict)
+    """method → per tracked mode of the PLAN: [frequency Hz, damping, quality, σ Hz] or None."""
+    departure_error_s: dict[str, float] = field(default_factory=dict)
+    error: str = ""
+    wall_s: float = 0.0
+
+
+def _ssi_cov(
+    x: np.ndarray,
+    fs: float,
+    band: tuple[float, float],
+    fs_target: float,
+    window_s: float,
+    target_hz: float,
+    orders: tuple[int, ...],
+) -> list[float] | None:
+    """pyoma2's SSI-cov on the same window, decimated the same way: the pole nearest the reference
+    in the band, median over the same orders (the independent reference of SPEC §4)."""
+    import logging
+
+    from pyoma2.functions import ssi  # optional 'study' extra
+
+    logging.getLogger(ssi.__name__).setLevel(logging.WARNING)
+    ssi.trange = range  # its per-order progress bar, once per window, would drown ours
+
+    from locator_node.identify import _decimated
+
+    y, fs_d = _decimated(x[: round(window_s * fs) + 1], fs, fs_target)
+    br = max(orders) + 2  # one channel: the shifted observability matrix needs > ordmax rows
+    H, _ = ssi.build_hank(y[None, :], y[None, :], br, "cov")
+    ordmax = max(orders)
+    obs, A, C, _ = ssi.SSI_fast(H, br, ordmax)
+    Fn, *_ = ssi.SSI_poles(obs, A, C, ordmax, 1.0 / fs_d, HC=True, xi_max=0.2)
+    picks = []
+    for o in orders:
+        col = Fn[:, o] if o < Fn.shape[1] else np.array([])
+        col = col[np.isfinite(col) & (col >= band[0]) & (col <= band[1])]
+        if col.size:
+            picks.append(float(col[np.argmin(abs(col - target_hz))]))
+    return [float(np.median(picks)), math.nan, 1.0, math.nan] if picks else None
+
+
+def run_job(job: Job, ssi: bool = True) -> JobResult:
+    """One pass through the graph's cores; identification only (no baseline needed).
+
+    BLAS runs on one thread here whatever the runner: several worker processes must not fight
+    over the cores, and a multi-threaded SVD may round differently, so results would depend on
+    where a pass ran.
+    """
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(1):
+        return _run_job(job, ssi)
+
+
+def _run_job(job: Job, ssi: bool) -> JobResult:
+    from locator_node.locate import PLAN, Locator, LocatorConfig
+    from scour_sim_node.vbi import Pass
+    from sensor_nodes.departure import detect_departure
+    from sensor_nodes.noise import NoiseSource, noise_sigma, reference_power
+
+    t0 = time.perf_counter()
+    out = JobResult(job)
+    try:
+        p = Pass(job.spec)
+        r = p.run()
+        power = reference_power()
+        ref = _reference_hz()
+        windows = {}
+        sensors = [s.name for s in p.sim.sensors]
+        for j, s in enumerate(sensors):
+            x = NoiseSource(noise_sigma(job.snr, power[s]), job.seed * 10 + j).add(r.accel[:, j])
+            ev = detect_departure(x, FS)
+            if ev is None:
+                continue
+            out.departure_error_s[s] = ev.sample_index / FS - r.departure_time
+            windows[s] = x[ev.sample_index :]
+        for method in ("pencil", "fft"):
+            loc = Locator(ref, LocatorConfig(method=method))
+            found = loc.identify_all(windows, FS)
+            out.estimates[method] = [
+                None if e is None else [e.frequency_hz, e.damping_ratio, e.quality, e.sigma_hz] for e in found
+            ]
+        if ssi and _have_pyoma2():
+            ssi_est: list[list[float] | None] = []
+            for m in PLAN:
+                f0 = ref[m.mode]
+                x = windows.get(m.sensor)
+                ssi_est.append(
+                    None
+                    if x is None
+                    else _ssi_cov(x, FS, (m.band[0] * f0, m.band[1] * f0), m.fs_hz, m.window_s, f0, m.orders)
+                )
+            out.estimates["ssi"] = ssi_est
+    except Exception as exc:  # a failed pass is reported, never silently dropped
+        out.error = f"{type(exc).__name__}: {exc}"
+    out.wall_s = time.perf_counter() - t0
+    return out
+
+
+def _have_pyoma2() -> bool:
+    try:
+        import pyoma2  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+_REF: dict[str, float] = {}
+
+
+def _reference_hz() -> dict[str, float]:
+    if not _REF:
+        from scour_sim_node.config import BridgeConfig
+        from scour_sim_node.fem.bridge import assemble
+        from scour_sim_node.fem.modes import summarise
+
+        _REF.update(summarise(assemble(BridgeConfig())).frequencies_hz)
+    return _REF
+
+
+# -- runners -------------------------------------------------------------------------------------
+def _one_blas_thread() -> None:
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(1)
+
+
+Runner = Callable[[list[Job], bool], Iterator[JobResult]]
+
+
+def local_runner(workers: int | None = None) -> Runner:
+    def run(jobs: list[Job], ssi: bool) -> Iterator[JobResult]:
+        n = workers or os.cpu_count() or 1
+        if n == 1:
+            for j in jobs:
+                yield run_job(j, ssi)
+            return
+        # Workers with one BLAS thread each: n processes × all-core BLAS pools spin against each
+        # other (measured 8 s a pass instead of 0.5 s on 2 cores).
+        ctx = multiprocessing.get_context("fork")
+        with ProcessPoolExecutor(max_workers=n, mp_context=ctx, initializer=_one_blas_thread) as pool:
+            futures = [pool.submit(run_job, j, ssi) for j in jobs]
+            for f in as_completed(futures):
+                yield f.result()
+
+    return run
+
+
+def dask_runner(address: str) -> Runner:
+    """Jobs on a Dask distributed scheduler (optional 'cluster' extra)."""
+
+    def run(jobs: list[Job], ssi: bool) -> Iterator[JobResult]:
+        try:
+            from distributed import Client
+            from distributed import as_completed as dask_completed
+        except ImportError:
+            raise RuntimeError(
+                "--scheduler needs the 'cluster' extra: pip install 'scourwatch[cluster]'"
+            ) from None
+        with Client(address, timeout="30s") as client:
+            futures = client.map(run_job, jobs, ssi=ssi, pure=False)
+            for f in dask_completed(futures):
+                yield f.result()
+
+    return run
+
+
+def run_study(config: StudyConfig, runner: Runner | None = None, progress: bool = True) -> list[JobResult]:
+    """All the study's passes, in pass order (whatever order the runner finished them in)."""
+    from tqdm import tqdm
+
+    jobs = draw_jobs(config)
+    runner = runner or local_runner()
+    results: dict[int, JobResult] = {}
+    with tqdm(total=len(jobs), desc="study passes", unit="pass", disable=not progress) as bar:
+        for r in runner(jobs, config.ssi):
+            results[r.job.index] = r
+            bar.update(1)
+    return [results[j.index] for j in jobs]
+
+
+# -- decisions -----------------------------------------------------------------------------------
+@dataclass
+class Outcome:
+    job: Job
+    location: str
+    supports: list[str]
+    depths_m: dict[str, float]
+    depth_sigma_m: dict[str, float]
+    confidence: float
+    z_scores: dict[str, float]
+    shifts_percent: dict[str, float]
+    error: str = ""
+
+    @property
+    def correct(self) -> bool:
+        return self.location == self.job.location and (
+            self.location != "several"
+            or set(self.supports) == {s for s, d in zip(SUPPORTS, self.job.depths_m, strict=True) if d > 0}
+        )
+
+
+def decide(results: list[JobResult], config: StudyConfig, method: str = "pencil") -> list[Outcome]:
+    """Baseline from the healthy passes, then every test pass through the locator's decision."""
+    from locator_node.identify import ModeEstimate
+    from locator_node.locate import Locator, LocatorConfig
+
+    loc = Locator(
+        _reference_hz(),
+        LocatorConfig(
+            baseline_passes=config.baseline_passes, false_alarm_rate=config.false_alarm_rate, method=method
+        ),
+    )
+
+    def found(r: JobResult) -> list[ModeEstimate | None]:
+        return [
+            None if e is None else ModeEstimate(e[0], e[1], e[2], method, e[3]) for e in r.estimates[method]
+        ]
+
+    outcomes = []
+    for r in results:
+        if r.error:
+            if r.job.role == "test":
+                outcomes.append(Outcome(r.job, "error", [], {}, {}, 0.0, {}, {}, r.error))
+            continue
+        if r.job.role == "baseline":
+            loc.decide(found(r))
+            continue
+        loc._alarm_run = 0  # passes of the study are independent bridges in time: no persistence
+        res = loc.decide(found(r))
+        outcomes.append(
+            Outcome(
+                r.job,
+                res.location,
+                res.supports,
+                res.depths_m,
+                res.depth_sigma_m,
+                res.confidence,
+                res.z_scores,
+                res.shifts_percent,
+            )
+        )
+    return outcomes
+
+
+def summary(outcomes: list[Outcome]) -> dict[str, Any]:
+    """The numbers the issue asks for: detection per depth and location, false alarms, depth error."""
+    by: dict[str, dict[str, list[bool]]] = {}
+    mixed: list[bool] = []
+    healthy = [o for o in outcomes if o.job.location == "none" and o.location != "error"]
+    for o in outcomes:
+        if o.job.location == "none" or o.location == "error":
+            continue
+        scoured = {d for d in o.job.depths_m if d > 0}
+        if len(scoured) > 1:
+            mixed.append(o.correct)  # several supports at different depths: reported apart
+            continue
+        by.setdefault(f"{scoured.pop():g}", {}).setdefault(o.job.location, []).append(o.correct)
+    depth_errors = []
+    for o in outcomes:
+        if o.correct and o.job.location != "none":
+            for s, d in zip(SUPPORTS, o.job.depths_m, strict=True):
+                if d > 0:
+                    depth_errors.append(o.depths_m.get(s, 0.0) - d)
+    rates = {
+        d: {
+            loc: {"n": len(v), "located": int(sum(v)), "rate": sum(v) / len(v)}
+            for loc, v in sorted(m.items())
+        }
+        for d, m in sorted(by.items(), key=lambda kv: float(kv[0]))
+    }
+    per_depth = {
+        d: {
+            "n": sum(x["n"] for x in m.values()),
+            "rate": sum(x["located"] for x in m.values()) / max(1, sum(x["n"] for x in m.values())),
+        }
+        for d, m in rates.items()
+    }
+    de = np.abs(np.array(depth_errors)) if depth_errors else np.array([])
+    return {
+        "test_passes": len(outcomes),
+        "errors": sum(o.location == "error" for o in outcomes),
+        "healthy_passes": len(healthy),
+        "false_alarms": sum(o.location != "none" for o in healthy),
+        "false_alarm_rate": sum(o.location != "none" for o in healthy) / max(1, len(healthy)),
+        "located": rates,
+        "located_per_depth": per_depth,
+        "mixed_depths": {
+            "n": len(mixed),
+            "located": int(sum(mixed)),
+            "rate": sum(mixed) / max(1, len(mixed)),
+        },
+        "depth_within_0.25m": float(np.mean(de <= 0.25)) if de.size else math.nan,
+        "depth_abs_error_median_m": float(np.median(de)) if de.size else math.nan,
+        "depth_cases": int(de.size),
+    }
+
+
+def scatter_table(results: list[JobResult]) -> dict[str, dict[str, float]]:
+    """Frequency scatter (std, % of mean) of each method per tracked mode on the healthy test windows."""
+    from locator_node.locate import PLAN
+
+    healthy = [r for r in results if not r.error and r.job.location == "none" and r.job.role == "test"]
+    table: dict[str, dict[str, float]] = {}
+    for k, m in enumerate(PLAN):
+        row = {}
+        for method in ("pencil", "fft", "ssi"):
+            v = np.array(
+                [
+                    r.estimates[method][k][0]
+                    for r in healthy
+                    if method in r.estimates and r.estimates[method][k] is not None
+                ]
+            )
+            row[method] = float(100 * np.std(v, ddof=1) / np.mean(v)) if v.size > 2 else math.nan
+            row[f"{method}_n"] = int(v.size)
+        table[f"{m.mode}@{m.sensor}"] = row
+    return table
+
+
+def save_results(results: list[JobResult], path: Path) -> None:
+    path.write_text(json.dumps([asdict(r) for r in results], indent=0, default=float))
+
+
+def iter_cases(outcomes: Iterable[Outcome]) -> Iterator[tuple[str, str]]:
+    for o in outcomes:
+        yield o.job.location, o.location

@@ -1,0 +1,410 @@
+"""The study's report: report.md with its plots, and results.json with every number in it."""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import scipy.stats
+
+from scour_sim_node.config import SUPPORTS, PassSpec, ScourState
+from scourwatch.study import (
+    FS,
+    LOCATIONS,
+    JobResult,
+    Outcome,
+    StudyConfig,
+    _reference_hz,
+    scatter_table,
+    summary,
+)
+
+TARGETS = {"5": 1.0, "1": 0.99, "0.5": 0.95}
+"""Located share wanted per depth (issue 6); false alarms ≤ 1 %, depth ±0.25 m in ≥ 90 %."""
+
+
+def clopper_pearson(k: int, n: int, level: float = 0.95) -> tuple[float, float]:
+    if n == 0:
+        return math.nan, math.nan
+    a = (1 - level) / 2
+    lo = 0.0 if k == 0 else float(scipy.stats.beta.ppf(a, k, n - k + 1))
+    hi = 1.0 if k == n else float(scipy.stats.beta.ppf(1 - a, k + 1, n - k))
+    return lo, hi
+
+
+def _plt():  # type: ignore[no-untyped-def]
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_confusion(outcomes: list[Outcome], path: Path) -> np.ndarray:
+    plt = _plt()
+    pred_labels = [*LOCATIONS, "error"]
+    m = np.zeros((len(LOCATIONS), len(pred_labels)), int)
+    for o in outcomes:
+        m[LOCATIONS.index(o.job.location), pred_labels.index(o.location)] += 1
+    fig, ax = plt.subplots(figsize=(6.2, 4.6))
+    ax.imshow(m / np.maximum(m.sum(1, keepdims=True), 1), cmap="Blues", vmin=0, vmax=1)
+    for i in range(m.shape[0]):
+        for j in range(m.shape[1]):
+            if m[i, j]:
+                ax.text(j, i, str(m[i, j]), ha="center", va="center", color="k" if i != j else "w")
+    ax.set_xticks(range(len(pred_labels)), pred_labels)
+    ax.set_yticks(range(len(LOCATIONS)), LOCATIONS)
+    ax.set_xlabel("located")
+    ax.set_ylabel("true scour location")
+    ax.set_title("Confusion matrix (test passes)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return m
+
+
+def plot_detection(summ: dict[str, Any], path: Path) -> None:
+    plt = _plt()
+    depths = list(summ["located"])
+    locs = sorted({loc for d in depths for loc in summ["located"][d]})
+    fig, ax = plt.subplots(figsize=(7, 3.8))
+    w = 0.8 / max(1, len(locs))
+    for k, loc in enumerate(locs):
+        rates = [summ["located"][d].get(loc, {}).get("rate", np.nan) * 100 for d in depths]
+        ax.bar(np.arange(len(depths)) + k * w, rates, w, label=loc)
+    ax.set_xticks(np.arange(len(depths)) + 0.4 - w / 2, [f"{d} m" for d in depths])
+    ax.set_ylabel("correctly located, %")
+    ax.set_xlabel("scour depth (deepest support)")
+    ax.set_ylim(0, 105)
+    ax.axhline(95, color="grey", lw=0.8, ls="--")
+    ax.legend(ncol=4, fontsize=8, loc="lower right")
+    ax.set_title("Detection and location rate per depth and location")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_depth(outcomes: list[Outcome], path: Path) -> None:
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(5, 4.4))
+    for k, s in enumerate(SUPPORTS):
+        t, e, sd = [], [], []
+        for o in outcomes:
+            d = o.job.depths_m[k]
+            if o.correct and d > 0 and s in o.depths_m:
+                t.append(d)
+                e.append(o.depths_m[s])
+                sd.append(o.depth_sigma_m.get(s, 0.0))
+        if t:
+            jitter = (k - 1) * 0.06
+            ax.errorbar(np.array(t) + jitter, e, yerr=sd, fmt="o", ms=3, lw=0.8, label=s)
+    ax.plot([0, 5.5], [0, 5.5], "k-", lw=0.6)
+    ax.fill_between([0, 5.5], [-0.25, 5.25], [0.25, 5.75], color="grey", alpha=0.2, label="±0.25 m")
+    ax.set_xlabel("true depth, m")
+    ax.set_ylabel("estimated depth ± 1σ, m")
+    ax.legend(fontsize=8)
+    ax.set_title("Depth estimate (located passes)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_scatter(results: list[JobResult], path: Path) -> None:
+    """Relative deviation from the mean of each method's estimate per tracked mode, healthy test passes."""
+    from locator_node.locate import PLAN
+
+    plt = _plt()
+    healthy = [r for r in results if not r.error and r.job.location == "none" and r.job.role == "test"]
+    fig, axes = plt.subplots(1, len(PLAN), figsize=(2.0 * len(PLAN), 3.6), sharey=False)
+    for k, (m, ax) in enumerate(zip(PLAN, axes, strict=True)):
+        for j, method in enumerate(("pencil", "ssi", "fft")):
+            v = np.array(
+                [
+                    r.estimates[method][k][0]
+                    for r in healthy
+                    if method in r.estimates and r.estimates[method][k] is not None
+                ]
+            )
+            if v.size:
+                dev = 100 * (v / np.median(v) - 1)
+                ax.plot(np.full(v.size, j) + np.linspace(-0.15, 0.15, v.size), dev, ".", ms=3)
+        ax.set_xticks(range(3), ["pencil", "SSI", "FFT"], fontsize=7, rotation=45)
+        ax.set_title(f"{m.mode}@{m.sensor}", fontsize=9)
+        ax.set_yscale("symlog", linthresh=0.05)
+    axes[0].set_ylabel("deviation from median, % (symlog)")
+    fig.suptitle("Frequency scatter per method on the same healthy windows")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+FIG13_MODES = ("M1", "M2", "M3", "M4", "M5", "M6")
+
+
+def fig13(path: Path, snr: float = 20.0, seed: int = 13) -> dict[str, dict[str, list[float]]]:
+    """The paper's Fig. 13 rebuilt from simulated signals: % change of M1–M6 at S1–S4, cases A–D at 5 m."""
+    from locator_node.identify import free_decay_mode
+    from scour_sim_node.vbi import Pass
+    from sensor_nodes.departure import detect_departure
+    from sensor_nodes.noise import NoiseSource, noise_sigma, reference_power
+
+    ref = _reference_hz()
+    power = reference_power()
+    cases = {
+        "healthy": ScourState(),
+        "A: LHS 5 m": ScourState(lhs=5.0),
+        "B: pier 5 m": ScourState(pier=5.0),
+        "C: RHS 5 m": ScourState(rhs=5.0),
+        "D: all 5 m": ScourState(5.0, 5.0, 5.0),
+    }
+    sensors = ("S1", "S2", "S3", "S4")
+
+    def ident(x: np.ndarray, mode: str) -> float:
+        f0 = ref[mode]
+        if mode == "M1":
+            e = free_decay_mode(x, FS, (0.6 * f0, 1.1 * f0), 16.0, 20.0, (12, 16, 20))
+        elif mode in ("M2", "M3"):
+            e = free_decay_mode(x, FS, (0.85 * f0, 1.04 * f0), 6.0, 50.0, (16, 20, 24))
+        else:
+            lo = 0.6 if mode != "M6" else 0.7
+            ex = ((0.97 * ref["M3"], 1.03 * ref["M3"]),) if mode in ("M4", "M5") else ()
+            e = free_decay_mode(x, FS, (lo * f0, 1.02 * f0), 1.5, 250.0, (24, 30, 36), exclude_hz=ex)
+        return e.frequency_hz if e else math.nan
+
+    found: dict[str, dict[str, list[float]]] = {}
+    for name, scour in cases.items():
+        r = Pass(PassSpec(60.0, "A", seed, scour)).run()
+        found[name] = {}
+        for j, s in enumerate(sensors):
+            x = NoiseSource(noise_sigma(snr, power[s]), seed * 10 + j).add(r.accel[:, j])
+            ev = detect_departure(x, FS)
+            w = x[ev.sample_index :] if ev else x[-32000:]
+            found[name][s] = [ident(w, m) for m in FIG13_MODES]
+    change = {
+        name: {
+            s: [100 * (a / b - 1) for a, b in zip(found[name][s], found["healthy"][s], strict=True)]
+            for s in sensors
+        }
+        for name in list(cases)[1:]
+    }
+    plt = _plt()
+    fig, axes = plt.subplots(2, 2, figsize=(10, 6.5), sharey=False)
+    for ax, (name, per) in zip(axes.flat, change.items(), strict=True):
+        w = 0.2
+        for k, s in enumerate(sensors):
+            v = np.abs(np.nan_to_num(np.array(per[s]), nan=0.0))
+            ax.bar(np.arange(6) + (k - 1.5) * w, v, w, label=s)
+        ax.set_xticks(range(6), FIG13_MODES)
+        ax.set_title(name)
+        ax.set_ylabel("|frequency change|, %")
+    axes[0, 0].legend(fontsize=8)
+    fig.suptitle(f"Fig. 13 rebuilt: change of M1–M6 at S1–S4 (60 km/h, road A, SNR {snr:g}, pencil)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return change
+
+
+def _why(o: Outcome) -> str:
+    z = ", ".join(f"{m} z={v:+.1f}" for m, v in o.z_scores.items())
+    sh = ", ".join(f"{m} {v:+.3f} %" for m, v in o.shifts_percent.items())
+    return (
+        f"truth {o.job.location} {dict(zip(SUPPORTS, o.job.depths_m, strict=True))}, located {o.location} "
+        f"{o.supports}; {o.job.speed_kmh:g} km/h, road {o.job.road_class}, SNR {o.job.snr:g}; "
+        f"shifts {sh}; {z}" + (f"; error {o.error}" if o.error else "")
+    )
+
+
+def write_report(
+    out: Path,
+    config: StudyConfig,
+    results: list[JobResult],
+    outcomes: list[Outcome],
+    wall_s: float,
+    runner: str,
+    with_fig13: bool = True,
+) -> dict[str, Any]:
+    out.mkdir(parents=True, exist_ok=True)
+    summ = summary(outcomes)
+    table = scatter_table(results)
+    confusion = plot_confusion(outcomes, out / "confusion.png")
+    plot_detection(summ, out / "detection.png")
+    plot_depth(outcomes, out / "depth.png")
+    plot_scatter(results, out / "scatter.png")
+    change = fig13(out / "fig13.png") if with_fig13 else {}
+    fa_k, fa_n = summ["false_alarms"], summ["healthy_passes"]
+    fa_lo, fa_hi = clopper_pearson(fa_k, fa_n)
+    lines = [
+        "# scourwatch study report",
+        "",
+        f"{len(outcomes)} randomised test passes after {config.baseline_passes} healthy baseline passes "
+        f"(seed {config.seed}; speed {config.speed_kmh[0]:g}–{config.speed_kmh[1]:g} km/h, road "
+        f"{'/'.join(config.roads)}, SNR {config.snr[0]:g}–{config.snr[1]:g}, "
+        f"truck mass ×{config.mass_factor[0]:g}–{config.mass_factor[1]:g}, "
+        f"locations {', '.join(config.locations)}, depths "
+        f"{', '.join(f'{d:g}' for d in config.depths_m)} m). Runner: {runner}; wall time {wall_s:.0f} s "
+        f"({wall_s / max(1, len(results)):.2f} s per pass). "
+        f"Generated {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}.",
+        "",
+        "Method: each pass runs the graph's cores (VBI → seeded noise at the pass's SNR → departure detector "
+        "→ stabilised matrix pencil); the alarm is a one-sided Student-t test per mode at a "
+        f"{100 * config.false_alarm_rate:g} % target false-alarm rate (Šidák over M1, M4, M5, M6); "
+        "location and depth come from inverting the FE model's shift-versus-depth map.",
+        "",
+        "## Targets",
+        "",
+        "| target | wanted | measured | met |",
+        "|---|---|---|---|",
+    ]
+    verdicts = []
+    for d, want in TARGETS.items():
+        got = summ["located_per_depth"].get(d)
+        if got:
+            k = round(got["rate"] * got["n"])
+            ok = got["rate"] >= want
+            verdicts.append(ok)
+            lines.append(
+                f"| {d} m located | ≥ {100 * want:g} % | {100 * got['rate']:.1f} % ({k}/{got['n']}) | "
+                f"{'yes' if ok else '**no**'} |"
+            )
+    mx = summ["mixed_depths"]
+    if mx["n"]:
+        lines.append(
+            f"| several supports at different depths (beyond the issue's cases) | – | "
+            f"{100 * mx['rate']:.1f} % ({mx['located']}/{mx['n']}) | – |"
+        )
+    ok = summ["false_alarm_rate"] <= 0.01
+    verdicts.append(ok)
+    lines.append(
+        f"| false alarms | ≤ 1 % | {100 * summ['false_alarm_rate']:.1f} % ({fa_k}/{fa_n}; 95 % CI "
+        f"{100 * fa_lo:.1f}–{100 * fa_hi:.1f} %) | {'yes' if ok else '**no**'} |"
+    )
+    dw = summ["depth_within_0.25m"]
+    ok = dw >= 0.9
+    verdicts.append(ok)
+    lines.append(
+        f"| depth within ±0.25 m | ≥ 90 % | {100 * dw:.1f} % of {summ['depth_cases']} supports "
+        f"(median error {summ['depth_abs_error_median_m']:.3f} m) | {'yes' if ok else '**no**'} |"
+    )
+    ratios = []
+    for key, row in table.items():
+        if key.startswith("M1@") and key != "M1@S2":
+            continue
+        if math.isfinite(row["pencil"]) and row["pencil"] > 0:
+            ratios.append((key, row["fft"] / row["pencil"], row.get("ssi", math.nan) / row["pencil"]))
+    lines += [
+        "",
+        "## Location per depth and location",
+        "",
+        "![detection](detection.png)",
+        "",
+        "Depth rows hold passes whose scoured supports share one depth (single supports and the paper's "
+        "case-D kind); several supports at different depths are counted apart above.",
+        "",
+        "| depth | " + " | ".join(LOCATIONS[1:]) + " |",
+        "|---|" + "---|" * (len(LOCATIONS) - 1),
+    ]
+    for d, per in summ["located"].items():
+        cells = [f"{per[loc]['located']}/{per[loc]['n']}" if loc in per else "–" for loc in LOCATIONS[1:]]
+        lines.append(f"| {d} m | " + " | ".join(cells) + " |")
+    lines += [
+        "",
+        "![confusion](confusion.png)",
+        "",
+        "Confusion matrix (rows: truth; columns: located):",
+        "",
+        "| truth \\ located | " + " | ".join([*LOCATIONS, "error"]) + " |",
+        "|---|" + "---|" * (len(LOCATIONS) + 1),
+    ]
+    for i, loc in enumerate(LOCATIONS):
+        lines.append(f"| {loc} | " + " | ".join(str(v) for v in confusion[i]) + " |")
+    missed = [o for o in outcomes if not o.correct]
+    lines += ["", "## Where it went wrong", ""]
+    if missed:
+        lines += [f"- {_why(o)}" for o in missed]
+    else:
+        lines.append("Every test pass was located correctly (healthy passes: no alarm).")
+    lines += [
+        "",
+        "## Depth",
+        "",
+        "![depth](depth.png)",
+        "",
+        "## Identification: frequency scatter on the same healthy windows",
+        "",
+        "Standard deviation of the identified frequency over the healthy test passes, % of the mean. "
+        "`fft`: largest peak of the 32 s window's spectrum with parabolic (sub-bin) interpolation; "
+        "`ssi`: pyoma2 SSI-cov on the very window and decimation the pencil sees, same model orders.",
+        "",
+        "| mode@sensor | pencil | SSI-cov (pyoma2) | FFT | FFT / pencil | SSI / pencil | n |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for key, row in table.items():
+        p, s_, f = row["pencil"], row.get("ssi", math.nan), row["fft"]
+        lines.append(
+            f"| {key} | {p:.4f} | {s_:.4f} | {f:.4f} | {f / p:.1f}× | {s_ / p:.2f}× | {row['pencil_n']} |"
+        )
+    lines += ["", "![scatter](scatter.png)", ""]
+    if change:
+        lines += [
+            "## Fig. 13 rebuilt from simulated signals",
+            "",
+            "![fig13](fig13.png)",
+            "",
+            "| case | sensor | " + " | ".join(FIG13_MODES) + " |",
+            "|---|---|" + "---|" * 6,
+        ]
+        for name, per in change.items():
+            for s, v in per.items():
+                lines.append(
+                    f"| {name} | {s} | "
+                    + " | ".join("–" if not math.isfinite(x) else f"{x:+.2f}" for x in v)
+                    + " |"
+                )
+    fails = [r for r in results if r.error]
+    lines += ["", "## Runs", "", f"- passes run: {len(results)}, failed: {len(fails)}"]
+    lines += [f"  - pass {r.job.index}: {r.error}" for r in fails]
+    dep = [e for r in results for e in r.departure_error_s.values()]
+    if dep:
+        lines.append(
+            f"- departure detection delay: {min(dep):+.3f} … {max(dep):+.3f} s "
+            f"(median {np.median(dep):+.3f} s)"
+        )
+    lines.append(f"- all targets met: {'yes' if all(verdicts) else 'no'}")
+    (out / "report.md").write_text("\n".join(lines) + "\n")
+    payload = {
+        "config": {k: v for k, v in config.__dict__.items()},
+        "summary": summ,
+        "scatter_percent": table,
+        "fig13_change_percent": change,
+        "wall_s": wall_s,
+        "runner": runner,
+        "all_targets_met": all(verdicts),
+        "outcomes": [
+            {
+                "index": o.job.index,
+                "truth": o.job.location,
+                "depths_m": o.job.depths_m,
+                "located": o.location,
+                "supports": o.supports,
+                "depth_estimate_m": o.depths_m,
+                "depth_sigma_m": o.depth_sigma_m,
+                "confidence": o.confidence,
+                "z": o.z_scores,
+                "shifts_percent": o.shifts_percent,
+                "speed_kmh": o.job.speed_kmh,
+                "road": o.job.road_class,
+                "snr": o.job.snr,
+                "mass_factor": o.job.mass_factor,
+                "error": o.error,
+            }
+            for o in outcomes
+        ],
+    }
+    (out / "results.json").write_text(json.dumps(payload, indent=1, default=float))
+    return payload

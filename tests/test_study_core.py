@@ -1,0 +1,135 @@
+"""Issue 6 cores: stabilised identification, calibrated alarm rule, FE inversion for location and depth."""
+
+import math
+
+import numpy as np
+import pytest
+
+from locator_node.baseline import Baseline, threshold
+from locator_node.depth import Observation, ShiftModel, invert
+from locator_node.identify import free_decay_mode, matrix_pencil
+from scour_sim_node.config import BridgeConfig, ScourState
+from scour_sim_node.fem.bridge import assemble
+from scour_sim_node.fem.modes import summarise
+
+FS = 1000.0
+
+
+def decay(t, f, zeta, amp=1.0, phase=0.0):
+    w = 2 * np.pi * f
+    return amp * np.exp(-zeta * w * t) * np.cos(w * np.sqrt(1 - zeta**2) * t + phase)
+
+
+def test_two_local_modes_frequency_damping_and_own_sigma():
+    """M3-like (7.73 Hz, ζ 2.5 %) beside an M4-like (12.1 Hz, ζ 3.6 %) at 10 % noise RMS: over 60
+    noise draws the pencil's M4 bias < 0.05 %, scatter < 0.3 %, ζ within 0.005, and its own σ
+    is the right size (spread / median σ within 0.5–3)."""
+    t = np.arange(3000) / FS
+    clean = decay(t, 7.73, 0.025, 0.8, 0.4) + decay(t, 12.1, 0.036)
+    f, z, s = [], [], []
+    for seed in range(60):
+        x = clean + np.random.default_rng(seed).normal(0, 0.1 * clean.std(), t.size)
+        e = free_decay_mode(x, FS, (8.5, 12.6), 1.5, 250.0)
+        assert e is not None
+        f.append(e.frequency_hz)
+        z.append(e.damping_ratio)
+        s.append(e.sigma_hz)
+    f = np.array(f)
+    assert abs(np.mean(f) / 12.1 - 1) < 5e-4
+    assert np.std(f) / 12.1 < 3e-3
+    assert abs(np.median(z) - 0.036) < 0.005
+    assert 0.5 < np.std(f) / np.median(s) < 3.0
+
+
+def test_two_modes_one_fft_bin_apart_resolved_with_damping():
+    """1.43 and 1.43 + 1/32 Hz, ζ 0.5 % and 0.8 %: the pencil resolves both (f within 2 mHz,
+    ζ within 0.002); the stabilised estimator, given each mode's half of the band, too."""
+    t = np.arange(32_000) / FS
+    f1, f2 = 1.43, 1.43 + 1 / 32
+    x = decay(t, f1, 0.005) + 0.7 * decay(t, f2, 0.008, phase=1.0)
+    x += np.random.default_rng(0).normal(0, 0.05 * x.std(), x.size)
+    poles, _ = matrix_pencil(x[::25], FS / 25, order=8)
+    near = lambda f: min(poles, key=lambda p: abs(p.frequency_hz - f))  # noqa: E731
+    assert abs(near(f1).frequency_hz - f1) < 2e-3 and abs(near(f2).frequency_hz - f2) < 2e-3
+    assert abs(near(f1).damping_ratio - 0.005) < 2e-3 and abs(near(f2).damping_ratio - 0.008) < 2e-3
+    mid = (f1 + f2) / 2
+    a = free_decay_mode(x, FS, (1.3, mid), 32.0, 20.0, (8, 10, 12))
+    b = free_decay_mode(x, FS, (mid, 1.6), 32.0, 20.0, (8, 10, 12))
+    assert a is not None and b is not None
+    assert abs(a.frequency_hz - f1) < 2e-3 and abs(b.frequency_hz - f2) < 2e-3
+
+
+def test_unstable_or_bad_input_gives_no_estimate():
+    assert free_decay_mode(np.full(3000, np.nan), FS, (8, 12), 1.5, 250.0) is None
+    noise = np.random.default_rng(3).normal(size=3000)
+    e = free_decay_mode(noise, FS, (8, 12), 1.5, 250.0)
+    assert e is None or e.quality < 1.0
+    with pytest.raises(ValueError, match="band"):
+        free_decay_mode(noise, FS, (12, 8), 1.5, 250.0)
+
+
+@pytest.mark.parametrize("persist", [1, 2])
+def test_alarm_false_alarm_rate_matches_target(persist):
+    """Synthetic healthy data (heteroscedastic Gaussian, σ known up to scale): the share of healthy
+    decisions that alarm on any of 4 modes matches the 5 % target within 3 binomial σ."""
+    rng = np.random.default_rng(7)
+    target, n_base, trials, modes = 0.05, 20, 3000, 4
+    alarms = 0
+    for _ in range(trials):
+        b = Baseline()
+        scale = rng.uniform(0.5, 2.0)
+        for m in range(modes):
+            for _ in range(n_base):
+                s = rng.uniform(0.5, 3.0) * 1e-3
+                b.add("S", f"M{m}", 10.0 + scale * s * rng.standard_normal(), s)
+        z_star = threshold(target, modes, n_base - 1, persist)
+        hit = True
+        for _ in range(persist):
+            any_mode = False
+            for m in range(modes):
+                s = rng.uniform(0.5, 3.0) * 1e-3
+                sc = b.score("S", f"M{m}", 10.0 + scale * s * rng.standard_normal(), s)
+                any_mode |= sc.z < -z_star
+            hit &= any_mode
+        alarms += hit
+    rate = alarms / trials
+    assert abs(rate - target) < 3 * math.sqrt(target * (1 - target) / trials), rate
+
+
+def test_threshold_rejects_bad_rates():
+    with pytest.raises(ValueError, match="false_alarm_rate"):
+        threshold(0.0, 4, 10)
+    assert threshold(0.01, 4, 29) > threshold(0.01, 1, 29) > threshold(0.05, 1, 29)
+
+
+@pytest.fixture(scope="module")
+def shift_model():
+    return ShiftModel()
+
+
+def test_shift_model_equals_dense_eigen_solve(shift_model):
+    """The inversion's sparse Lanczos frequencies equal the dense FE solve (Table 4 path) to 1e-6."""
+    for state in [(0.0, 0.0, 0.0), (5.0, 0.0, 0.0), (0.0, 0.5, 0.0), (1.0, 2.0, 5.0)]:
+        dense = summarise(assemble(BridgeConfig(), ScourState(*state))).frequencies_hz
+        sparse = shift_model._frequencies(state)
+        for m, f in dense.items():
+            assert sparse[m] == pytest.approx(f, rel=1e-6), (state, m)
+
+
+@pytest.mark.parametrize(
+    "truth", [(0.5, 0.0, 0.0), (0.0, 0.5, 0.0), (0.0, 0.0, 0.5), (1.0, 0.0, 2.0), (5.0, 5.0, 5.0)]
+)
+def test_inversion_recovers_support_and_depth(shift_model, truth):
+    """FE shifts of a state plus noise of the study's σ (M1 0.01 %, M4 0.3 %, M5 0.15 %, M6 0.06 %):
+    the inversion names the scoured supports and each depth within ±0.25 m, σ < 0.25 m."""
+    sigma = {"M1": 0.01, "M4": 0.3, "M5": 0.15, "M6": 0.06}
+    rng = np.random.default_rng(11)
+    pred = shift_model.shifts(truth)
+    obs = {m: Observation(pred[m] + s * rng.standard_normal(), s) for m, s in sigma.items()}
+    inv = invert(shift_model, obs)
+    assert inv.supports == [s for s, d in zip(("lhs", "pier", "rhs"), truth, strict=True) if d > 0]
+    for s, d in zip(("lhs", "pier", "rhs"), truth, strict=True):
+        assert inv.depths_m[s] == pytest.approx(d, abs=0.25)
+        if d > 0:
+            assert 0 < inv.sigma_m[s] < 0.25
+    assert 0.5 < inv.confidence <= 1.0
