@@ -228,6 +228,7 @@ class Locator:
                 self.shift_model,
                 {m: Observation(sc.shift_percent, sc.sigma_percent) for m, (_, sc) in obs.items()},
                 self.config.model_error,
+                penalty=result.threshold_z**2,  # a support must be asked for at the alarm's own level
             )
             result.supports = inv.supports
             result.depths_m = {s: inv.depths_m[s] for s in inv.supports}

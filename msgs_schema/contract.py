@@ -62,7 +62,9 @@ CLOCK_TOPIC = Topic("/clock", "rosgraph_msgs/msg/Clock", CLOCK, "sim → all")
 TRUTH = Topic("/bridge/truth/pass", "scour_msgs/msg/PassTruth", LATCHED, "sim → recorder and tests only")
 MODES = Topic("/scour/modes", "scour_msgs/msg/ModalEstimates", Qos("reliable", "volatile", 100), "locator")
 ALERTS = Topic("/scour/alerts", "scour_msgs/msg/ScourAlert", LATCHED, "locator → users")
-DIAGNOSTICS = Topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", DEFAULT, "every node")
+DIAGNOSTICS = Topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", LATCHED, "every node")
+"""Latched: a node's first status goes out ~1 s after start, which can beat the discovery match
+with the recorder (seen: the locator's first status missing from the bag, 1 run in 8)."""
 
 LOCATIONS: dict[int, str] = {0: "none", 1: "lhs", 2: "pier", 3: "rhs", 4: "several"}
 """ScourAlert.location codes → names (the constants LOCATION_* of scour_msgs/ScourAlert)."""

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import time
 from collections import defaultdict
 from pathlib import Path
 from typing import Any
@@ -37,15 +38,20 @@ class ScourNode(Node):
 
     def wait_for_delivery(self, publishers: list[Any], timeout_s: float = 30.0) -> bool:
         """Block until every reliable subscriber has acknowledged everything published (before a
-        publishing process exits: unacknowledged samples die with their writer)."""
+        publishing process exits: unacknowledged samples die with their writer). One deadline
+        for all publishers; a sample lost on the wire is only repaired after the writer's next
+        heartbeat (Fast DDS: 3 s), so the exit path allows more than that."""
         from rclpy.duration import Duration
 
+        deadline = time.monotonic() + timeout_s
         ok = True
         for pub in publishers:
+            left = max(0.0, deadline - time.monotonic())
             try:
-                ok &= bool(pub.wait_for_all_acked(Duration(seconds=timeout_s)))
-            except Exception:
-                pass
+                ok &= bool(pub.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9))))
+            except Exception as exc:
+                self.get_logger().warning(f"{pub.topic_name}: cannot wait for acknowledgements: {exc}")
+                ok = False
         return ok
 
     def publish_diagnostics(self, level: int, message: str, values: dict[str, Any]) -> None:
@@ -55,5 +61,9 @@ class ScourNode(Node):
         return {"node": self.get_name(), "published": dict(self.published), "received": dict(self.received)}
 
     def on_shutdown(self) -> None:
+        # Let the reliable subscribers (the recorder) acknowledge what is still in flight, so that
+        # every message counted as published is also in the bag.
+        if not self.wait_for_delivery(list(self.publishers), timeout_s=5.0):
+            self.get_logger().warning("some messages were not acknowledged before exit")
         if self.stats_file:
             Path(self.stats_file).write_text(json.dumps(self.stats()))

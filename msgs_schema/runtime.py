@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import signal
 import sys
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -31,14 +32,26 @@ def seconds_to_stamp(t: float) -> Any:
     return Time(sec=sec, nanosec=min(round((t - sec) * 1e9), 999_999_999))
 
 
+def _interrupt(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt
+
+
 def spin_node(make_node: Callable[[], Any], args: Sequence[str] | None = None, spin: bool = True) -> int:
     """Init rclpy, build the node, spin until SIGINT or shutdown, tear down without a traceback."""
     for k, v in localhost_defaults().items():
         os.environ.setdefault(k, v)
     import rclpy
     from rclpy.executors import ExternalShutdownException
+    from rclpy.signals import SignalHandlerOptions
 
-    rclpy.init(args=list(args) if args is not None else sys.argv)
+    # Our own SIGINT/SIGTERM handling: rclpy's would shut the context down at once, and a node
+    # could then no longer wait for its last messages (the final diagnostics) to be acknowledged.
+    # Python's KeyboardInterrupt lands at the next executor wake-up (every node has a ≤ 1 s timer).
+    rclpy.init(
+        args=list(args) if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO
+    )
+    signal.signal(signal.SIGINT, _interrupt)
+    signal.signal(signal.SIGTERM, _interrupt)
     node = None
     code = 0
     try:
@@ -54,6 +67,8 @@ def spin_node(make_node: Callable[[], Any], args: Sequence[str] | None = None, s
         print(f"{name}: fatal: {type(exc).__name__}: {exc}", file=sys.stderr)
         code = 1
     finally:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second signal must not cut the goodbye short
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
         if node is not None:
             try:
                 node.on_shutdown()

@@ -485,7 +485,7 @@ class Scenario:
         if unknown:
             raise ConfigError(f"{unknown[0]}: unknown scenario key (known: {', '.join(sorted(known))})")
         seed = _int_field(data.get("seed", 42), "seed", minimum=0)
-        baseline = _int_field(data.get("baseline_passes", 3), "baseline_passes", minimum=1)
+        baseline = _int_field(data.get("baseline_passes", 3), "baseline_passes", minimum=2)
         dt = _number_field(data.get("dt", 0.001), "dt")
         free = _number_field(data.get("free_vibration_s", 32.0), "free_vibration_s")
         snr_raw = data.get("snr", 10.0)

@@ -278,7 +278,9 @@ def run_graph(
     return result
 
 
-def _stop(nodes: list[NodeProcess], grace_s: float = 5.0) -> None:
+def _stop(nodes: list[NodeProcess], grace_s: float = 8.0) -> None:
+    """SIGINT, then SIGTERM, then SIGKILL. The grace covers a node's exit path: up to 5 s waiting
+    for its last messages to be acknowledged (``ScourNode.on_shutdown``)."""
     alive = [n for n in nodes if n.proc is not None and n.proc.poll() is None]
     for n in alive:
         assert n.proc is not None

@@ -54,8 +54,20 @@ def test_scenarios_a_to_d_are_located_and_healthy_passes_are_not(tmp_path):
     assert by_pass[6]["location"] == "rhs" and by_pass[6]["supports"] == ["rhs"]
     assert by_pass[7]["location"] == "several" and by_pass[7]["supports"] == ["lhs", "pier", "rhs"]
     for a in alerts:
-        assert set(a) == {"pass", "location", "supports", "shifts_percent", "stamp"}
+        assert set(a) == {
+            "pass",
+            "location",
+            "supports",
+            "depths_m",
+            "depth_sigma_m",
+            "shifts_percent",
+            "stamp",
+        }
         assert set(a["shifts_percent"]) == {"M1", "M4", "M5", "M6"}
+        # 5 m everywhere it scoured, read back through the FE inversion (issue 6: ±0.25 m).
+        assert set(a["depths_m"]) == set(a["supports"])
+        for s, d in a["depths_m"].items():
+            assert d == pytest.approx(5.0, abs=0.25) and 0 < a["depth_sigma_m"][s] < 0.25
     assert by_pass[5]["shifts_percent"]["M6"] == pytest.approx(-14.4, abs=1.0)
     assert "ALERT pass 5: scour at pier" in r.stdout
     # Every block the sim published reached the sensor nodes and, through them, the locator.

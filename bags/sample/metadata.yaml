@@ -2,10 +2,10 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 8999915493
+    nanoseconds: 16000199099
   starting_time:
-    nanoseconds_since_epoch: 1797177620540356408
-  message_count: 1096
+    nanoseconds_since_epoch: 1797181772875631798
+  message_count: 1802
   topics_with_message_count:
   - topic_metadata:
       name: /clock
@@ -13,7 +13,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       offered_qos_profiles:
       - history: keep_last
-        depth: 100
+        depth: 5000
         reliability: reliable
         durability: volatile
         deadline:
@@ -28,7 +28,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564
-    message_count: 118
+    message_count: 192
   - topic_metadata:
       name: /bridge/truth/pass
       type: scour_msgs/msg/PassTruth
@@ -50,7 +50,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_02e0195deaca72ff0dc5276f866eaad1c5ea0f37a30e3609bd6465aa1372fe00
-    message_count: 2
+    message_count: 3
   - topic_metadata:
       name: /scour/modes
       type: scour_msgs/msg/ModalEstimates
@@ -71,8 +71,8 @@ rosbag2_bagfile_information:
           sec: 0
           nsec: 0
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_773d76e47061dff815c3f7c34b75a0e7c6c52c77ec8353706439796495e381a5
-    message_count: 2
+      type_description_hash: RIHS01_73854e461a905cfa638cd19d27453d5fac90820ede697e710e6b6d571b2b9d64
+    message_count: 3
   - topic_metadata:
       name: /scour/alerts
       type: scour_msgs/msg/ScourAlert
@@ -93,7 +93,7 @@ rosbag2_bagfile_information:
           sec: 0
           nsec: 0
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_a7c61a7b9318a9310d2652d6c5863bf7811926f772972016fb2cf38b94540e66
+      type_description_hash: RIHS01_bcbcc63f443f7ab6fe7f17263ffb0ddd021c4c57cbc47abe1e53e709b9b62f88
     message_count: 1
   - topic_metadata:
       name: /diagnostics
@@ -116,7 +116,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
-    message_count: 22
+    message_count: 56
   - topic_metadata:
       name: /bridge/raw/S1
       type: scour_msgs/msg/AccelBlock
@@ -138,7 +138,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_83f8f4725ccae95a51a4ce0a5adfc25111b002b52768e323a6823ec715fd6531
-    message_count: 118
+    message_count: 192
   - topic_metadata:
       name: /bridge/sensor/S1
       type: scour_msgs/msg/AccelBlock
@@ -160,7 +160,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_83f8f4725ccae95a51a4ce0a5adfc25111b002b52768e323a6823ec715fd6531
-    message_count: 118
+    message_count: 192
   - topic_metadata:
       name: /bridge/sensor/S1/departure
       type: scour_msgs/msg/Departure
@@ -182,7 +182,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_1194d8247c3d3afe74a43bf9dfe7c7091a15606c5fd4749d20f0453f779856ef
-    message_count: 2
+    message_count: 3
   - topic_metadata:
       name: /bridge/raw/S2
       type: scour_msgs/msg/AccelBlock
@@ -204,7 +204,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_83f8f4725ccae95a51a4ce0a5adfc25111b002b52768e323a6823ec715fd6531
-    message_count: 118
+    message_count: 192
   - topic_metadata:
       name: /bridge/sensor/S2
       type: scour_msgs/msg/AccelBlock
@@ -226,7 +226,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_83f8f4725ccae95a51a4ce0a5adfc25111b002b52768e323a6823ec715fd6531
-    message_count: 118
+    message_count: 192
   - topic_metadata:
       name: /bridge/sensor/S2/departure
       type: scour_msgs/msg/Departure
@@ -248,7 +248,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_1194d8247c3d3afe74a43bf9dfe7c7091a15606c5fd4749d20f0453f779856ef
-    message_count: 1
+    message_count: 2
   - topic_metadata:
       name: /bridge/raw/S3
       type: scour_msgs/msg/AccelBlock
@@ -270,7 +270,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_83f8f4725ccae95a51a4ce0a5adfc25111b002b52768e323a6823ec715fd6531
-    message_count: 118
+    message_count: 192
   - topic_metadata:
       name: /bridge/sensor/S3
       type: scour_msgs/msg/AccelBlock
@@ -292,7 +292,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_83f8f4725ccae95a51a4ce0a5adfc25111b002b52768e323a6823ec715fd6531
-    message_count: 118
+    message_count: 192
   - topic_metadata:
       name: /bridge/sensor/S3/departure
       type: scour_msgs/msg/Departure
@@ -314,7 +314,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_1194d8247c3d3afe74a43bf9dfe7c7091a15606c5fd4749d20f0453f779856ef
-    message_count: 2
+    message_count: 3
   - topic_metadata:
       name: /bridge/raw/S4
       type: scour_msgs/msg/AccelBlock
@@ -336,7 +336,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_83f8f4725ccae95a51a4ce0a5adfc25111b002b52768e323a6823ec715fd6531
-    message_count: 118
+    message_count: 192
   - topic_metadata:
       name: /bridge/sensor/S4
       type: scour_msgs/msg/AccelBlock
@@ -358,7 +358,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_83f8f4725ccae95a51a4ce0a5adfc25111b002b52768e323a6823ec715fd6531
-    message_count: 118
+    message_count: 192
   - topic_metadata:
       name: /bridge/sensor/S4/departure
       type: scour_msgs/msg/Departure
@@ -380,7 +380,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_1194d8247c3d3afe74a43bf9dfe7c7091a15606c5fd4749d20f0453f779856ef
-    message_count: 2
+    message_count: 3
   compression_format: ''
   compression_mode: ''
   relative_file_paths:
@@ -388,9 +388,9 @@ rosbag2_bagfile_information:
   files:
   - path: sample_0.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797177620540356408
+      nanoseconds_since_epoch: 1797181772875631798
     duration:
-      nanoseconds: 8999915493
-    message_count: 1096
+      nanoseconds: 16000199099
+    message_count: 1802
   custom_data: {}
   ros_distro: jazzy

@@ -9,6 +9,7 @@ SIGKILL loses at most the chunk being filled (``scourwatch bag recover``).
 from __future__ import annotations
 
 import errno
+import time
 import sys
 from typing import Any
 
@@ -114,8 +115,29 @@ class Recorder(ScourNode):
             self.get_logger().error(f"closing the bag failed: {exc}")
 
     def on_shutdown(self) -> None:
+        for timer in self.timers:  # no new discovery or diagnostics of our own while draining
+            timer.cancel()
+        self._drain()
         self._close()
         super().on_shutdown()
+
+    def _drain(self, quiet_s: float = 0.3, limit_s: float = 3.0) -> None:
+        """Take what DDS has already acknowledged but the executor has not yet handed over: stopped
+        mid-spin, a recorder would otherwise drop the others' last messages (seen: the locator's
+        final diagnostics). Spins until ``quiet_s`` passes with nothing new, at most ``limit_s``."""
+        import rclpy
+
+        t_end = time.monotonic() + limit_s
+        last = sum(self.received.values())
+        quiet_until = time.monotonic() + quiet_s
+        try:
+            while time.monotonic() < min(t_end, quiet_until):
+                rclpy.spin_once(self, timeout_sec=0.05)
+                now = sum(self.received.values())
+                if now != last:
+                    last, quiet_until = now, time.monotonic() + quiet_s
+        except Exception:  # the context may already be gone (a signal rclpy handled itself)
+            pass
 
 
 def main(args: Any = None) -> int:
