@@ -9,8 +9,8 @@ SIGKILL loses at most the chunk being filled (``scourwatch bag recover``).
 from __future__ import annotations
 
 import errno
-import time
 import sys
+import time
 from typing import Any
 
 from rcl_interfaces.msg import ParameterDescriptor
