@@ -6,8 +6,9 @@ and moves for scour anywhere (0.8 % for 0.5 m at the pier): it raises the alarm 
 and the inversion through the FE model's shift map (``depth.invert``) uses all four modes to say
 which support(s) and how deep.
 
-Alarm: a mode's standardised shift beyond the threshold that the target false-alarm rate gives
-(``baseline.threshold``); scour only lowers frequencies, so the test is one-sided.
+Alarm: M1's standardised shift beyond the threshold that the target false-alarm rate gives
+(``baseline.threshold``; ``LocatorConfig.alarm_modes``); scour only lowers frequencies, so the test
+is one-sided. The local modes then say where.
 """
 
 from __future__ import annotations
@@ -67,6 +68,11 @@ class LocatorConfig:
     """'pencil' (stabilised matrix pencil, default) or 'fft' (interpolated FFT peak, the comparison)."""
     model_error: float = 0.03
     """Relative error allowed on the FE model's predicted shifts in the inversion."""
+    alarm_modes: tuple[str, ...] = ("M1",)
+    """Modes whose drop raises the alarm. M1 rings for the whole window (scatter ≈ 0.01 %) and any
+    0.5 m of scour moves it ≥ 0.25 %; the local modes' scores have heavy tails (a weakly excited
+    local mode merges with its neighbour: 5 false alarms in 62 healthy passes when they could
+    alarm on their own), so they locate but do not alarm unless no M1 is left."""
 
     def __post_init__(self) -> None:
         if self.baseline_passes < 2:
@@ -75,6 +81,8 @@ class LocatorConfig:
             raise ValueError(f"false_alarm_rate = {self.false_alarm_rate}: must be in (0, 1)")
         if self.persist < 1:
             raise ValueError(f"persist = {self.persist}: must be ≥ 1")
+        if not self.alarm_modes or set(self.alarm_modes) - set(DECISION_MODES):
+            raise ValueError(f"alarm_modes = {self.alarm_modes}: choose among {', '.join(DECISION_MODES)}")
         if self.method not in ("pencil", "fft"):
             raise ValueError(f"method = {self.method!r}: choose pencil or fft")
 
@@ -167,8 +175,8 @@ class Locator:
     def learning(self) -> bool:
         return self.windows_learnt < self.config.baseline_passes
 
-    def threshold_z(self, dof: int) -> float:
-        return threshold(self.config.false_alarm_rate, len(DECISION_MODES), max(dof, 1), self.config.persist)
+    def threshold_z(self, dof: int, n_tests: int) -> float:
+        return threshold(self.config.false_alarm_rate, n_tests, max(dof, 1), self.config.persist)
 
     def process(self, windows: dict[str, NDArray[np.float64]], fs: float) -> WindowResult:
         """``windows``: sensor → free vibration from the departure on (≥ the longest window_s)."""
@@ -211,8 +219,10 @@ class Locator:
         for (mode, sensor), sc in scores.items():
             if mode in DECISION_MODES and (mode not in obs or sc.sigma_percent < obs[mode][1].sigma_percent):
                 obs[mode] = (sensor, sc)
-        # Each mode's own threshold: its t distribution has the dof of its own baseline.
-        z_star = {m: self.threshold_z(sc.dof) for m, (_, sc) in obs.items()}
+        # The alarm watches the alarm modes (M1 by default; the local modes if no M1 is left),
+        # each against its own threshold: its t distribution has the dof of its own baseline.
+        watched = [m for m in self.config.alarm_modes if m in obs] or list(obs)
+        z_star = {m: self.threshold_z(obs[m][1].dof, len(watched)) for m in watched}
         result = WindowResult(
             estimates,
             False,
@@ -221,14 +231,17 @@ class Locator:
             shifts_percent={m: obs[m][1].shift_percent for m in DECISION_MODES if m in obs},
             z_scores={m: obs[m][1].z for m in DECISION_MODES if m in obs},
         )
-        result.alarm = any(sc.z < -z_star[m] for m, (_, sc) in obs.items())
+        result.alarm = any(obs[m][1].z < -z_star[m] for m in watched)
+        # The inversion charges each scoured support the χ² of one mode's alarm among all four.
+        dof = min((sc.dof for _, sc in obs.values()), default=1)
+        penalty = self.threshold_z(dof, len(DECISION_MODES)) ** 2
         self._alarm_run = self._alarm_run + 1 if result.alarm else 0
         if self._alarm_run >= self.config.persist:
             inv = invert(
                 self.shift_model,
                 {m: Observation(sc.shift_percent, sc.sigma_percent) for m, (_, sc) in obs.items()},
                 self.config.model_error,
-                penalty=result.threshold_z**2,  # a support must be asked for at the alarm's own level
+                penalty=penalty,  # a support must be asked for at the alarm's own level
             )
             result.supports = inv.supports
             result.depths_m = {s: inv.depths_m[s] for s in inv.supports}

@@ -144,6 +144,7 @@ def plot_scatter(results: list[JobResult], path: Path) -> None:
 
 
 FIG13_MODES = ("M1", "M2", "M3", "M4", "M5", "M6")
+OWN_SENSOR = {"M4": "S1", "M5": "S3", "M6": "S4"}
 
 
 def fig13(path: Path, snr: float = 20.0, seed: int = 13) -> dict[str, dict[str, list[float]]]:
@@ -184,7 +185,9 @@ def fig13(path: Path, snr: float = 20.0, seed: int = 13) -> dict[str, dict[str, 
             x = NoiseSource(noise_sigma(snr, power[s]), seed * 10 + j).add(r.accel[:, j])
             ev = detect_departure(x, FS)
             w = x[ev.sample_index :] if ev else x[-32000:]
-            found[name][s] = [ident(w, m) for m in FIG13_MODES]
+            # A local mode is read only at its own support's sensor: elsewhere it is too weak to
+            # tell from its neighbours (the paper's "small or zero" columns).
+            found[name][s] = [ident(w, m) if OWN_SENSOR.get(m, s) == s else math.nan for m in FIG13_MODES]
     change = {
         name: {
             s: [100 * (a / b - 1) for a, b in zip(found[name][s], found["healthy"][s], strict=True)]

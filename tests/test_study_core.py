@@ -133,3 +133,12 @@ def test_inversion_recovers_support_and_depth(shift_model, truth):
         if d > 0:
             assert 0 < inv.sigma_m[s] < 0.25
     assert 0.5 < inv.confidence <= 1.0
+
+
+def test_locator_config_validates_the_alarm_rule():
+    from locator_node.locate import LocatorConfig
+
+    for bad in ({"alarm_modes": ("M9",)}, {"alarm_modes": ()}, {"false_alarm_rate": 1.5}, {"persist": 0},
+                {"baseline_passes": 1}):  # fmt: skip
+        with pytest.raises(ValueError):
+            LocatorConfig(**bad)
