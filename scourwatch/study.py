@@ -16,6 +16,7 @@ import time
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, field
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -191,6 +192,19 @@ def _run_job(job: Job, ssi: bool) -> JobResult:
             out.estimates[method] = [
                 None if e is None else [e.frequency_hz, e.damping_ratio, e.quality, e.sigma_hz] for e in found
             ]
+        # The paper's method: the largest bin of the window's spectrum, no interpolation.
+        from locator_node.identify import fft_peak
+
+        plain: list[list[float] | None] = []
+        for m in PLAN:
+            f0, x = ref[m.mode], windows.get(m.sensor)
+            e = (
+                None
+                if x is None
+                else fft_peak(x[: round(32 * FS)], FS, (m.band[0] * f0, m.band[1] * f0), False)
+            )
+            plain.append(None if e is None else [e.frequency_hz, e.damping_ratio, e.quality, e.sigma_hz])
+        out.estimates["fft_plain"] = plain
         if ssi and _have_pyoma2():
             ssi_est: list[list[float] | None] = []
             for m in PLAN:
@@ -407,15 +421,35 @@ def summary(outcomes: list[Outcome]) -> dict[str, Any]:
     }
 
 
+METHODS = ("pencil", "ssi", "fft", "fft_plain")
+
+
+@lru_cache(maxsize=1)
+def clean_truth() -> tuple[float, ...]:
+    """Each tracked mode's frequency in the simulated signal itself: the pencil on a noise-free
+    healthy pass from the true departure (the integrator's own period elongation included)."""
+    from locator_node.locate import Locator, LocatorConfig
+    from scour_sim_node.vbi import Pass
+
+    r = Pass(PassSpec(60.0, "A", 0)).run()
+    i0 = int(np.ceil(r.departure_time * FS))
+    windows = {s.name: r.accel[i0:, j] for j, s in enumerate(Pass(PassSpec()).sim.sensors)}
+    found = Locator(_reference_hz(), LocatorConfig()).identify_all(windows, FS)
+    return tuple(math.nan if e is None else e.frequency_hz for e in found)
+
+
 def scatter_table(results: list[JobResult]) -> dict[str, dict[str, float]]:
-    """Frequency scatter (std, % of mean) of each method per tracked mode on the healthy test windows."""
+    """Per tracked mode and method on the healthy test windows: scatter (std) and RMS error against
+    the noise-free truth, both % of the truth. RMS error is the fair measure for plain FFT peaks,
+    which land on the same bin every time (no scatter) yet up to half a bin off."""
     from locator_node.locate import PLAN
 
+    truth = clean_truth()
     healthy = [r for r in results if not r.error and r.job.location == "none" and r.job.role == "test"]
     table: dict[str, dict[str, float]] = {}
     for k, m in enumerate(PLAN):
-        row = {}
-        for method in ("pencil", "fft", "ssi"):
+        row: dict[str, float] = {"truth_hz": truth[k]}
+        for method in METHODS:
             v = np.array(
                 [
                     r.estimates[method][k][0]
@@ -423,7 +457,11 @@ def scatter_table(results: list[JobResult]) -> dict[str, dict[str, float]]:
                     if method in r.estimates and r.estimates[method][k] is not None
                 ]
             )
-            row[method] = float(100 * np.std(v, ddof=1) / np.mean(v)) if v.size > 2 else math.nan
+            ok = v.size > 2
+            row[method] = float(100 * np.std(v, ddof=1) / truth[k]) if ok else math.nan
+            row[f"{method}_rmse"] = (
+                float(100 * np.sqrt(np.mean((v - truth[k]) ** 2)) / truth[k]) if ok else math.nan
+            )
             row[f"{method}_n"] = int(v.size)
         table[f"{m.mode}@{m.sensor}"] = row
     return table

@@ -119,10 +119,13 @@ def plot_scatter(results: list[JobResult], path: Path) -> None:
     from locator_node.locate import PLAN
 
     plt = _plt()
+    from scourwatch.study import clean_truth
+
+    truth = clean_truth()
     healthy = [r for r in results if not r.error and r.job.location == "none" and r.job.role == "test"]
     fig, axes = plt.subplots(1, len(PLAN), figsize=(2.0 * len(PLAN), 3.6), sharey=False)
     for k, (m, ax) in enumerate(zip(PLAN, axes, strict=True)):
-        for j, method in enumerate(("pencil", "ssi", "fft")):
+        for j, method in enumerate(("pencil", "ssi", "fft", "fft_plain")):
             v = np.array(
                 [
                     r.estimates[method][k][0]
@@ -131,12 +134,12 @@ def plot_scatter(results: list[JobResult], path: Path) -> None:
                 ]
             )
             if v.size:
-                dev = 100 * (v / np.median(v) - 1)
+                dev = 100 * (v / truth[k] - 1)
                 ax.plot(np.full(v.size, j) + np.linspace(-0.15, 0.15, v.size), dev, ".", ms=3)
-        ax.set_xticks(range(3), ["pencil", "SSI", "FFT"], fontsize=7, rotation=45)
+        ax.set_xticks(range(4), ["pencil", "SSI", "FFT", "plain FFT"], fontsize=7, rotation=45)
         ax.set_title(f"{m.mode}@{m.sensor}", fontsize=9)
         ax.set_yscale("symlog", linthresh=0.05)
-    axes[0].set_ylabel("deviation from median, % (symlog)")
+    axes[0].set_ylabel("error against the noise-free truth, % (symlog)")
     fig.suptitle("Frequency scatter per method on the same healthy windows")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -281,25 +284,41 @@ def write_report(
             f"| several supports at different depths (beyond the issue's cases) | – | "
             f"{100 * mx['rate']:.1f} % ({mx['located']}/{mx['n']}) | – |"
         )
-    ok = summ["false_alarm_rate"] <= 0.01
-    verdicts.append(ok)
-    lines.append(
-        f"| false alarms | ≤ 1 % | {100 * summ['false_alarm_rate']:.1f} % ({fa_k}/{fa_n}; 95 % CI "
-        f"{100 * fa_lo:.1f}–{100 * fa_hi:.1f} %) | {'yes' if ok else '**no**'} |"
-    )
-    dw = summ["depth_within_0.25m"]
-    ok = dw >= 0.9
-    verdicts.append(ok)
-    lines.append(
-        f"| depth within ±0.25 m | ≥ 90 % | {100 * dw:.1f} % of {summ['depth_cases']} supports "
-        f"(median error {summ['depth_abs_error_median_m']:.3f} m) | {'yes' if ok else '**no**'} |"
-    )
-    ratios = []
-    for key, row in table.items():
-        if key.startswith("M1@") and key != "M1@S2":
-            continue
-        if math.isfinite(row["pencil"]) and row["pencil"] > 0:
-            ratios.append((key, row["fft"] / row["pencil"], row.get("ssi", math.nan) / row["pencil"]))
+    if fa_n:
+        ok = summ["false_alarm_rate"] <= 0.01
+        verdicts.append(ok)
+        lines.append(
+            f"| false alarms | ≤ 1 % | {100 * summ['false_alarm_rate']:.1f} % ({fa_k}/{fa_n}; 95 % CI "
+            f"{100 * fa_lo:.1f}–{100 * fa_hi:.1f} %) | {'yes' if ok else '**no**'} |"
+        )
+    if summ["depth_cases"]:
+        dw = summ["depth_within_0.25m"]
+        ok = dw >= 0.9
+        verdicts.append(ok)
+        lines.append(
+            f"| depth within ±0.25 m | ≥ 90 % | {100 * dw:.1f} % of {summ['depth_cases']} supports "
+            f"(median error {summ['depth_abs_error_median_m']:.3f} m) | {'yes' if ok else '**no**'} |"
+        )
+    fft_ratio = [(row["fft_plain_rmse"] / row["pencil_rmse"], k) for k, row in table.items()]
+    ssi_ratio = [(row["pencil"] / row["ssi"], k) for k, row in table.items()]
+    fft_ratio = [x for x in fft_ratio if math.isfinite(x[0])]
+    ssi_ratio = [x for x in ssi_ratio if math.isfinite(x[0])]
+    if fft_ratio:
+        worst = min(fft_ratio)
+        ok = worst[0] >= 10
+        verdicts.append(ok)
+        lines.append(
+            f"| pencil error ≥ 10× below plain FFT peak picking (RMSE) | every tracked mode | "
+            f"worst {worst[0]:.1f}× ({worst[1]}) | {'yes' if ok else '**no**'} |"
+        )
+    if ssi_ratio:
+        worst = max(ssi_ratio)
+        ok = worst[0] <= 2
+        verdicts.append(ok)
+        lines.append(
+            f"| pencil scatter within 2× of pyoma2 SSI-cov's | every tracked mode | worst "
+            f"{worst[0]:.2f}× SSI's ({worst[1]}) | {'yes' if ok else '**no**'} |"
+        )
     lines += [
         "",
         "## Location per depth and location",
@@ -340,17 +359,24 @@ def write_report(
         "",
         "## Identification: frequency scatter on the same healthy windows",
         "",
-        "Standard deviation of the identified frequency over the healthy test passes, % of the mean. "
-        "`fft`: largest peak of the 32 s window's spectrum with parabolic (sub-bin) interpolation; "
-        "`ssi`: pyoma2 SSI-cov on the very window and decimation the pencil sees, same model orders.",
+        "Over the healthy test passes, % of each mode's frequency in the simulated signal (the pencil on a "
+        "noise-free pass: the integrator's period elongation included). `pencil`: this project's default; "
+        "`ssi`: pyoma2 SSI-cov on the very window and decimation the pencil sees, same model orders; "
+        "`fft`: largest peak of the 32 s spectrum, parabolic (sub-bin) interpolation; `fft plain`: the "
+        "paper's peak picking, the largest bin. Scatter is the standard deviation; RMS error also counts "
+        "bias (a plain FFT peak lands on the same bin every time, so it scatters little yet errs up to "
+        "half a bin).",
         "",
-        "| mode@sensor | pencil | SSI-cov (pyoma2) | FFT | FFT / pencil | SSI / pencil | n |",
-        "|---|---|---|---|---|---|---|",
+        "| mode@sensor | pencil σ | SSI σ | FFT σ | plain FFT σ | pencil RMSE | SSI RMSE | FFT RMSE | "
+        "plain FFT RMSE | plain FFT / pencil (RMSE) | SSI / pencil (RMSE) | n |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for key, row in table.items():
-        p, s_, f = row["pencil"], row.get("ssi", math.nan), row["fft"]
+        p_, s_, f_, q_ = (row.get(m, math.nan) for m in ("pencil", "ssi", "fft", "fft_plain"))
+        pe, se, fe, qe = (row.get(f"{m}_rmse", math.nan) for m in ("pencil", "ssi", "fft", "fft_plain"))
         lines.append(
-            f"| {key} | {p:.4f} | {s_:.4f} | {f:.4f} | {f / p:.1f}× | {s_ / p:.2f}× | {row['pencil_n']} |"
+            f"| {key} | {p_:.4f} | {s_:.4f} | {f_:.4f} | {q_:.4f} | {pe:.4f} | {se:.4f} | {fe:.4f} | "
+            f"{qe:.4f} | {qe / pe:.1f}× | {se / pe:.2f}× | {row['pencil_n']} |"
         )
     lines += ["", "![scatter](scatter.png)", ""]
     if change:
