@@ -40,9 +40,9 @@ bench: install
 	$(PY) -m pip install --quiet -e '.[bench]'
 	$(PY) bench/run.py --out bench/results.json
 
-# The randomised study of issue 6 (≈ 3 min for 300 passes on 2 cores); `make study PASSES=20` is a smoke run.
-PASSES ?= 300
-SEED   ?= 0
+# The randomised study of issue 6 (≈ 6 min for 1000 passes on 2 cores); `make study PASSES=20` is a smoke run.
+PASSES ?= 1000
+SEED   ?= 1
 study: install
 	$(VENV)/bin/scourwatch study --passes $(PASSES) --seed $(SEED) --out out/study
 

@@ -8,7 +8,7 @@ scour_locator:
   ros__parameters:
     window_s: 32.0
     method: pencil
-    false_alarm_rate: 0.01   # per healthy pass; sets the alarm threshold (Student-t, Šidák over 4 modes)
+    false_alarm_rate: 0.001  # per healthy pass; sets the alarm threshold (Student-t, Šidák over 4 modes)
     persist: 1               # consecutive alarming passes before an alert
 /**:
   ros__parameters: {}

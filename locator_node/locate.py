@@ -60,14 +60,20 @@ DECISION_MODES = ("M1", "M4", "M5", "M6")
 @dataclass(frozen=True)
 class LocatorConfig:
     baseline_passes: int = 3
-    false_alarm_rate: float = 0.01
-    """Target probability that a healthy window raises an alarm; sets the z threshold."""
+    false_alarm_rate: float = 0.001
+    """Target probability that a healthy window raises an alarm; sets the z threshold. 0.1 % keeps
+    the measured rate under 1 % with margin (at 1 % the study measured 5/216, as it should)."""
     persist: int = 1
     """Consecutive alarming windows needed before an alert."""
     method: str = "pencil"
     """'pencil' (stabilised matrix pencil, default) or 'fft' (interpolated FFT peak, the comparison)."""
     model_error: float = 0.03
     """Relative error allowed on the FE model's predicted shifts in the inversion."""
+    local_floor_percent: float = 0.2
+    """σ floor (%) added to each local mode's shift in the inversion: interference from a
+    neighbour that scour moved next to it, which the window's own σ cannot see (a phantom LHS
+    when pier scour brings a mode next to M4). Chosen on the study's seed 0 (0, 0.1, 0.15, 0.2,
+    0.3, 0.6 tried: 0.2 is the smallest that meets every target), verified on seed 1."""
     alarm_modes: tuple[str, ...] = ("M1",)
     """Modes whose drop raises the alarm. M1 rings for the whole window (scatter ≈ 0.01 %) and any
     0.5 m of scour moves it ≥ 0.25 %; the local modes' scores have heavy tails (a weakly excited
@@ -239,7 +245,13 @@ class Locator:
         if self._alarm_run >= self.config.persist:
             inv = invert(
                 self.shift_model,
-                {m: Observation(sc.shift_percent, sc.sigma_percent) for m, (_, sc) in obs.items()},
+                {
+                    m: Observation(
+                        sc.shift_percent,
+                        math.hypot(sc.sigma_percent, self.config.local_floor_percent if m != "M1" else 0.0),
+                    )
+                    for m, (_, sc) in obs.items()
+                },
                 self.config.model_error,
                 penalty=penalty,  # a support must be asked for at the alarm's own level
             )

@@ -45,7 +45,7 @@ class LocatorNode(ScourNode):
         d("method", "pencil", ParameterDescriptor(description="pencil (parametric) or fft"))
         d(
             "false_alarm_rate",
-            0.01,
+            0.001,
             ParameterDescriptor(
                 description="target probability that a healthy pass alarms; sets the threshold"
             ),

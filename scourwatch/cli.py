@@ -241,7 +241,7 @@ def cmd_plot(args: argparse.Namespace) -> int:
 def cmd_study(args: argparse.Namespace) -> int:
     import time
 
-    from scourwatch.study import StudyConfig, dask_runner, decide, local_runner, run_study
+    from scourwatch.study import StudyConfig, dask_runner, decide, local_runner, run_study, save_results
     from scourwatch.study_report import write_report
 
     if args.passes < 1 or args.baseline_passes < 2:
@@ -269,6 +269,8 @@ def cmd_study(args: argparse.Namespace) -> int:
     except RuntimeError as exc:
         print(f"scourwatch study: {exc}", file=sys.stderr)
         return EXIT_USAGE
+    out.mkdir(parents=True, exist_ok=True)
+    save_results(results, out / "passes.json")
     outcomes = decide(results, config)
     wall = time.perf_counter() - t0
     payload = write_report(out, config, results, outcomes, wall, name, with_fig13=not args.no_fig13)
@@ -350,7 +352,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="run the passes on this Dask scheduler instead")
     p.add_argument(
-        "--false-alarm-rate", type=float, default=0.01, help="target per healthy pass (default 0.01)"
+        "--false-alarm-rate", type=float, default=0.001, help="target per healthy pass (default 0.001)"
     )
     p.add_argument("--no-ssi", action="store_true", help="skip the pyoma2 SSI-cov comparison")
     p.add_argument("--no-fig13", action="store_true", help="skip rebuilding the paper's Fig. 13")

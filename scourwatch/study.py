@@ -41,7 +41,9 @@ class StudyConfig:
     mass_factor: tuple[float, float] = (0.8, 1.2)
     locations: tuple[str, ...] = LOCATIONS
     depths_m: tuple[float, ...] = DEPTHS_M
-    false_alarm_rate: float = 0.01
+    false_alarm_rate: float = 0.001
+    local_floor_percent: float = 0.2
+    """See LocatorConfig.local_floor_percent."""
     ssi: bool = True
     """Also identify with pyoma2's SSI-cov (when installed) for the comparison table."""
 
@@ -333,7 +335,10 @@ def decide(results: list[JobResult], config: StudyConfig, method: str = "pencil"
     loc = Locator(
         _reference_hz(),
         LocatorConfig(
-            baseline_passes=config.baseline_passes, false_alarm_rate=config.false_alarm_rate, method=method
+            baseline_passes=config.baseline_passes,
+            false_alarm_rate=config.false_alarm_rate,
+            method=method,
+            local_floor_percent=config.local_floor_percent,
         ),
     )
 
@@ -468,7 +473,17 @@ def scatter_table(results: list[JobResult]) -> dict[str, dict[str, float]]:
 
 
 def save_results(results: list[JobResult], path: Path) -> None:
-    path.write_text(json.dumps([asdict(r) for r in results], indent=0, default=float))
+    """Every pass's job and identified modes, so decisions can be re-taken without re-simulating."""
+    path.write_text(json.dumps([asdict(r) for r in results], default=float))
+
+
+def load_results(path: Path) -> list[JobResult]:
+    out = []
+    for d in json.loads(Path(path).read_text()):
+        job = d.pop("job")
+        job["depths_m"] = tuple(job["depths_m"])
+        out.append(JobResult(Job(**job), **d))
+    return out
 
 
 def iter_cases(outcomes: Iterable[Outcome]) -> Iterator[tuple[str, str]]:
