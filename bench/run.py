@@ -211,7 +211,7 @@ def bench_graph(speed_kmh: float = 30.0) -> dict[str, object]:
     tmp = Path(tempfile.mkdtemp(prefix="scourwatch-bench-"))
     scenario = tmp / "one_pass.yaml"
     scenario.write_text(
-        f"seed: 5\nfree_vibration_s: 32\nsnr: 10\nbaseline_passes: 1\n"
+        f"seed: 5\nfree_vibration_s: 32\nsnr: 10\nbaseline_passes: 2\n"
         f"passes:\n  - {{speed_kmh: {speed_kmh}, road_class: A}}\n"
     )
     params = tmp / "params.yaml"
