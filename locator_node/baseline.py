@@ -41,8 +41,14 @@ class Baseline:
         return f"{sensor}/{mode}"
 
     def add(self, sensor: str, mode: str, frequency_hz: float, sigma_hz: float = math.nan) -> None:
-        if math.isfinite(frequency_hz):
-            self.samples.setdefault(self.key(sensor, mode), []).append([float(frequency_hz), float(sigma_hz)])
+        """Keep a healthy window's frequency (> 0, finite; anything else is ignored) and its σ
+        (NaN unless finite and positive; floored at 1e-9 of the frequency so 1/σ² stays finite)."""
+        if not (math.isfinite(frequency_hz) and 0 < frequency_hz < 1e12):
+            return
+        sigma = float(sigma_hz) if math.isfinite(sigma_hz) and sigma_hz > 0 else math.nan
+        if math.isfinite(sigma):
+            sigma = min(max(sigma, 1e-9 * frequency_hz), frequency_hz)
+        self.samples.setdefault(self.key(sensor, mode), []).append([float(frequency_hz), sigma])
 
     def mean(self, sensor: str, mode: str) -> float | None:
         v = self.samples.get(self.key(sensor, mode))
@@ -84,8 +90,10 @@ class Baseline:
     def score(self, sensor: str, mode: str, frequency_hz: float, sigma_hz: float = math.nan) -> Score | None:
         """This window's standardised shift against the baseline (None: fewer than 2 healthy windows)."""
         v = self.samples.get(self.key(sensor, mode), [])
-        if len(v) < 2 or not math.isfinite(frequency_hz):
+        if len(v) < 2 or not (math.isfinite(frequency_hz) and 0 < frequency_hz < 1e12):
             return None
+        if math.isfinite(sigma_hz) and sigma_hz > 0:
+            sigma_hz = min(max(sigma_hz, 1e-9 * frequency_hz), frequency_hz)
         weighted = all(math.isfinite(s) and s > 0 for _, s in v)
         if weighted and not (math.isfinite(sigma_hz) and sigma_hz > 0):
             return None  # the baseline is weighted; a window without its own σ cannot be scored
@@ -123,8 +131,8 @@ def threshold(false_alarm_rate: float, n_tests: int, dof: int, persist: int = 1)
     ``n_tests`` independent scores are watched (Šidák split); an alarm needs ``persist``
     consecutive windows beyond it, so each window may exceed with rate^(1/persist).
     """
-    if not 0 < false_alarm_rate < 1:
-        raise ValueError(f"false_alarm_rate = {false_alarm_rate}: must be in (0, 1)")
+    if not 1e-12 <= false_alarm_rate < 0.5:
+        raise ValueError(f"false_alarm_rate = {false_alarm_rate}: must be in [1e-12, 0.5)")
     if n_tests < 1 or dof < 1 or persist < 1:
         raise ValueError("n_tests, dof and persist must be ≥ 1")
     per_window = false_alarm_rate ** (1.0 / persist)

@@ -133,6 +133,10 @@ def fft_peak(
     x = np.asarray(x, dtype=np.float64)
     if x.size < 16 or not np.all(np.isfinite(x)):
         return None
+    scale = float(np.max(np.abs(x)))
+    if not 0 < scale < math.inf:
+        return None
+    x = x / scale  # the peak's place and share are scale-free; this keeps |X|² finite
     spec = np.abs(np.fft.rfft(x - x.mean()))
     f = np.fft.rfftfreq(x.size, 1.0 / fs)
     sel = np.flatnonzero((f >= band_hz[0]) & (f <= band_hz[1]))
@@ -213,6 +217,10 @@ def free_decay_mode(
     x = np.asarray(x, dtype=np.float64)
     if x.size < 16 or not np.all(np.isfinite(x)):
         return None
+    scale = float(np.max(np.abs(x))) if x.size else 0.0
+    if not 0 < scale < math.inf:
+        return None  # all zero, or too large to square: nothing to fit
+    x = x / scale  # frequencies, damping and the CRLB's amplitude/noise ratio are scale-free
     y, fs_d = _decimated(x[: round(window_s * fs) + 1], fs, fs_target)
     n = y.size
     picks: list[tuple[Pole, float, int]] = []

@@ -83,8 +83,8 @@ class LocatorConfig:
     def __post_init__(self) -> None:
         if self.baseline_passes < 2:
             raise ValueError(f"baseline_passes = {self.baseline_passes}: must be ≥ 2 (a scatter needs two)")
-        if not 0 < self.false_alarm_rate < 1:
-            raise ValueError(f"false_alarm_rate = {self.false_alarm_rate}: must be in (0, 1)")
+        if not 1e-12 <= self.false_alarm_rate < 0.5:
+            raise ValueError(f"false_alarm_rate = {self.false_alarm_rate}: must be in [1e-12, 0.5)")
         if self.persist < 1:
             raise ValueError(f"persist = {self.persist}: must be ≥ 1")
         if not self.alarm_modes or set(self.alarm_modes) - set(DECISION_MODES):

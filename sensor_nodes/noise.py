@@ -34,8 +34,10 @@ def reference_power(
 
 def noise_sigma(snr: float, signal_power: float) -> float:
     """σ of white noise that gives ``snr`` (power ratio) against ``signal_power``."""
-    if not (np.isfinite(snr) and snr > 0):
-        raise ValueError(f"snr = {snr}: must be a positive power ratio")
+    if not (np.isfinite(snr) and 1e-6 <= snr <= 1e12):
+        raise ValueError(f"snr = {snr}: must be a positive power ratio between 1e-6 and 1e12")
+    if not (np.isfinite(signal_power) and signal_power >= 0):
+        raise ValueError(f"signal power = {signal_power}: must be finite and ≥ 0")
     return float(np.sqrt(signal_power / snr))
 
 
