@@ -46,6 +46,7 @@ def test_identification_never_crashes(x, lo, width):
 def test_matrix_pencil_short_or_flat_input(x, order):
     try:
         poles, explained = matrix_pencil(x, 100.0, order)
+        assert math.isnan(explained) or explained <= 1.0 + 1e-9
     except (ValueError, np.linalg.LinAlgError):
         return
     assert all(math.isfinite(p.frequency_hz) for p in poles)
