@@ -21,6 +21,17 @@ from pathlib import Path
 import scipy.stats
 
 
+def _physical(frequency_hz: float) -> bool:
+    return math.isfinite(frequency_hz) and 0 < frequency_hz < 1e12
+
+
+def _bounded_sigma(frequency_hz: float, sigma_hz: float) -> float:
+    """σ within [1e-9 f, f] so that 1/σ² stays finite; NaN (unknown) unless finite and positive."""
+    if not (math.isfinite(sigma_hz) and sigma_hz > 0):
+        return math.nan
+    return min(max(float(sigma_hz), 1e-9 * frequency_hz), frequency_hz)
+
+
 @dataclass(frozen=True)
 class Score:
     z: float
@@ -43,12 +54,11 @@ class Baseline:
     def add(self, sensor: str, mode: str, frequency_hz: float, sigma_hz: float = math.nan) -> None:
         """Keep a healthy window's frequency (> 0, finite; anything else is ignored) and its σ
         (NaN unless finite and positive; floored at 1e-9 of the frequency so 1/σ² stays finite)."""
-        if not (math.isfinite(frequency_hz) and 0 < frequency_hz < 1e12):
+        if not _physical(frequency_hz):
             return
-        sigma = float(sigma_hz) if math.isfinite(sigma_hz) and sigma_hz > 0 else math.nan
-        if math.isfinite(sigma):
-            sigma = min(max(sigma, 1e-9 * frequency_hz), frequency_hz)
-        self.samples.setdefault(self.key(sensor, mode), []).append([float(frequency_hz), sigma])
+        self.samples.setdefault(self.key(sensor, mode), []).append(
+            [float(frequency_hz), _bounded_sigma(frequency_hz, sigma_hz)]
+        )
 
     def mean(self, sensor: str, mode: str) -> float | None:
         v = self.samples.get(self.key(sensor, mode))
@@ -90,10 +100,9 @@ class Baseline:
     def score(self, sensor: str, mode: str, frequency_hz: float, sigma_hz: float = math.nan) -> Score | None:
         """This window's standardised shift against the baseline (None: fewer than 2 healthy windows)."""
         v = self.samples.get(self.key(sensor, mode), [])
-        if len(v) < 2 or not (math.isfinite(frequency_hz) and 0 < frequency_hz < 1e12):
+        if len(v) < 2 or not _physical(frequency_hz):
             return None
-        if math.isfinite(sigma_hz) and sigma_hz > 0:
-            sigma_hz = min(max(sigma_hz, 1e-9 * frequency_hz), frequency_hz)
+        sigma_hz = _bounded_sigma(frequency_hz, sigma_hz)
         weighted = all(math.isfinite(s) and s > 0 for _, s in v)
         if weighted and not (math.isfinite(sigma_hz) and sigma_hz > 0):
             return None  # the baseline is weighted; a window without its own σ cannot be scored

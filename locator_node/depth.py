@@ -57,7 +57,6 @@ class ShiftModel:
         self.max_depth_m = min(max_depth_m, self.config.geometry.pile_length_m - self.step_m)
         self.grid = np.round(np.arange(0.0, self.max_depth_m + 1e-9, self.step_m), 6)
         self._healthy = self._frequencies((0.0, 0.0, 0.0))
-        self._cache: dict[tuple[float, float, float], dict[str, float]] = {}
 
     @lru_cache(maxsize=4096)  # noqa: B019 - one model per process, lives as long as it
     def _frequencies(self, depths: tuple[float, float, float]) -> dict[str, float]:

@@ -86,6 +86,35 @@ def matrix_pencil(x: NDArray[np.float64], fs: float, order: int = 16) -> tuple[l
     return poles, explained
 
 
+def _usable(x: NDArray[np.float64]) -> NDArray[np.float64] | None:
+    """x as float64 scaled to a peak of 1, or None if it cannot be fitted (too short, non-finite,
+    all zero, too large to square). Frequencies, damping and energy shares are scale-free."""
+    x = np.asarray(x, dtype=np.float64)
+    if x.size < 16 or not np.all(np.isfinite(x)):
+        return None
+    scale = float(np.max(np.abs(x)))
+    if not 0 < scale < math.inf:
+        return None
+    return x / scale
+
+
+def _in_band(
+    poles: list[Pole],
+    band_hz: tuple[float, float],
+    exclude_hz: tuple[tuple[float, float], ...],
+    max_damping: float,
+) -> list[Pole]:
+    """Physical poles inside the band and outside every excluded interval."""
+    lo, hi = band_hz
+    return [
+        p
+        for p in poles
+        if lo <= p.frequency_hz <= hi
+        and 0 < p.damping_ratio < max_damping
+        and not any(a <= p.frequency_hz <= b for a, b in exclude_hz)
+    ]
+
+
 def identify_mode(
     x: NDArray[np.float64],
     fs: float,
@@ -102,9 +131,10 @@ def identify_mode(
     lo, hi = band_hz
     if not 0 < lo < hi < fs / 2:
         raise ValueError(f"band {band_hz} Hz must lie in (0, {fs / 2}) Hz")
-    x = np.asarray(x, dtype=np.float64)
-    if x.size < 16 or not np.all(np.isfinite(x)):
+    usable = _usable(x)
+    if usable is None:
         return None
+    x = usable
     edge_lo, edge_hi = 0.7 * lo, min(1.3 * hi, 0.45 * fs)
     sos = scipy.signal.butter(4, (edge_lo, edge_hi), "bandpass", fs=fs, output="sos")
     y = scipy.signal.sosfiltfilt(sos, x - x.mean())
@@ -113,13 +143,7 @@ def identify_mode(
         poles, explained = matrix_pencil(y, fs_d, order=order)
     except (ValueError, np.linalg.LinAlgError):
         return None
-    inside = [
-        p
-        for p in poles
-        if lo <= p.frequency_hz <= hi
-        and 0 < p.damping_ratio < max_damping
-        and not any(a <= p.frequency_hz <= b for a, b in exclude_hz)
-    ]
+    inside = _in_band(poles, band_hz, exclude_hz, max_damping)
     if not inside:
         return None
     best = max(inside, key=lambda p: p.amplitude / max(p.damping_ratio, 1e-3) ** 0.5)
@@ -130,13 +154,10 @@ def fft_peak(
     x: NDArray[np.float64], fs: float, band_hz: tuple[float, float], interpolate: bool = True
 ) -> ModeEstimate | None:
     """Largest FFT peak inside the band, optionally refined by parabolic interpolation of log |X|."""
-    x = np.asarray(x, dtype=np.float64)
-    if x.size < 16 or not np.all(np.isfinite(x)):
+    usable = _usable(x)
+    if usable is None:
         return None
-    scale = float(np.max(np.abs(x)))
-    if not 0 < scale < math.inf:
-        return None
-    x = x / scale  # the peak's place and share are scale-free; this keeps |X|² finite
+    x = usable
     spec = np.abs(np.fft.rfft(x - x.mean()))
     f = np.fft.rfftfreq(x.size, 1.0 / fs)
     sel = np.flatnonzero((f >= band_hz[0]) & (f <= band_hz[1]))
@@ -208,19 +229,16 @@ def free_decay_mode(
     taken — at its own sensor a local mode dominates its band whichever way scour moved it; the
     mode counts as identified when at least two orders agree within 1 % — a noise pole does not
     persist across orders. The estimate is the median over the stable orders; ``sigma_hz`` is the
-    Cramér–Rao bound at the residual noise of the middle order combined with the spread over orders.
+    Cramér–Rao bound at the window's white-noise floor combined with the spread over orders.
     No band-pass: the pencil models every mode present, so neighbours do not bias this one.
     """
     lo, hi = band_hz
     if not 0 < lo < hi < fs / 2:
         raise ValueError(f"band {band_hz} Hz must lie in (0, {fs / 2}) Hz")
-    x = np.asarray(x, dtype=np.float64)
-    if x.size < 16 or not np.all(np.isfinite(x)):
+    usable = _usable(x)
+    if usable is None:
         return None
-    scale = float(np.max(np.abs(x))) if x.size else 0.0
-    if not 0 < scale < math.inf:
-        return None  # all zero, or too large to square: nothing to fit
-    x = x / scale  # frequencies, damping and the CRLB's amplitude/noise ratio are scale-free
+    x = usable
     y, fs_d = _decimated(x[: round(window_s * fs) + 1], fs, fs_target)
     n = y.size
     picks: list[tuple[Pole, float, int]] = []
@@ -229,13 +247,7 @@ def free_decay_mode(
             poles, explained = matrix_pencil(y, fs_d, order=order)
         except (ValueError, np.linalg.LinAlgError):
             continue
-        inside = [
-            p
-            for p in poles
-            if lo <= p.frequency_hz <= hi
-            and 0 < p.damping_ratio < max_damping
-            and not any(a <= p.frequency_hz <= b for a, b in exclude_hz)
-        ]
+        inside = _in_band(poles, band_hz, exclude_hz, max_damping)
         if inside:
             best = max(inside, key=lambda p: p.amplitude**2 / (p.damping_ratio * p.frequency_hz))
             picks.append((best, explained, order))

@@ -162,10 +162,6 @@ class Locator:
             self._shift_model = ShiftModel()
         return self._shift_model
 
-    def _reference(self, m: TrackedMode) -> float:
-        mean = self.baseline.mean(m.sensor, m.mode)
-        return mean if mean is not None else self.reference_hz[m.mode]
-
     def identify(self, m: TrackedMode, x: NDArray[np.float64], fs: float) -> ModeEstimate | None:
         f0 = self.reference_hz[m.mode]
         band = (m.band[0] * f0, m.band[1] * f0)

@@ -13,7 +13,7 @@ import math
 import multiprocessing
 import os
 import time
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, field
 from functools import lru_cache
@@ -169,25 +169,19 @@ def run_job(job: Job, ssi: bool = True) -> JobResult:
 def _run_job(job: Job, ssi: bool) -> JobResult:
     from locator_node.locate import PLAN, Locator, LocatorConfig
     from scour_sim_node.vbi import Pass
-    from sensor_nodes.departure import detect_departure
-    from sensor_nodes.noise import NoiseSource, noise_sigma, reference_power
+    from sensor_nodes.windows import sensor_windows
 
     t0 = time.perf_counter()
     out = JobResult(job)
     try:
         p = Pass(job.spec)
         r = p.run()
-        power = reference_power()
         ref = _reference_hz()
         windows = {}
-        sensors = [s.name for s in p.sim.sensors]
-        for j, s in enumerate(sensors):
-            x = NoiseSource(noise_sigma(job.snr, power[s]), job.seed * 10 + j).add(r.accel[:, j])
-            ev = detect_departure(x, FS)
-            if ev is None:
-                continue
-            out.departure_error_s[s] = ev.sample_index / FS - r.departure_time
-            windows[s] = x[ev.sample_index :]
+        for s, sw in sensor_windows(r.accel, [s.name for s in p.sim.sensors], job.snr, job.seed, FS).items():
+            if sw.departure_index is not None and sw.window is not None:
+                out.departure_error_s[s] = sw.departure_index / FS - r.departure_time
+                windows[s] = sw.window
         for method in ("pencil", "fft"):
             loc = Locator(ref, LocatorConfig(method=method))
             found = loc.identify_all(windows, FS)
@@ -484,8 +478,3 @@ def load_results(path: Path) -> list[JobResult]:
         job["depths_m"] = tuple(job["depths_m"])
         out.append(JobResult(Job(**job), **d))
     return out
-
-
-def iter_cases(outcomes: Iterable[Outcome]) -> Iterator[tuple[str, str]]:
-    for o in outcomes:
-        yield o.job.location, o.location

@@ -116,7 +116,7 @@ def plot_depth(outcomes: list[Outcome], path: Path) -> None:
 
 
 def plot_scatter(results: list[JobResult], path: Path) -> None:
-    """Relative deviation from the mean of each method's estimate per tracked mode, healthy test passes."""
+    """Each method's error against the noise-free truth per tracked mode, healthy test passes."""
     from locator_node.locate import PLAN
 
     plt = _plt()
@@ -155,11 +155,9 @@ def fig13(path: Path, snr: float = 20.0, seed: int = 13) -> dict[str, dict[str, 
     """The paper's Fig. 13 rebuilt from simulated signals: % change of M1–M6 at S1–S4, cases A–D at 5 m."""
     from locator_node.identify import free_decay_mode
     from scour_sim_node.vbi import Pass
-    from sensor_nodes.departure import detect_departure
-    from sensor_nodes.noise import NoiseSource, noise_sigma, reference_power
+    from sensor_nodes.windows import sensor_windows
 
     ref = _reference_hz()
-    power = reference_power()
     cases = {
         "healthy": ScourState(),
         "A: LHS 5 m": ScourState(lhs=5.0),
@@ -185,10 +183,8 @@ def fig13(path: Path, snr: float = 20.0, seed: int = 13) -> dict[str, dict[str, 
     for name, scour in cases.items():
         r = Pass(PassSpec(60.0, "A", seed, scour)).run()
         found[name] = {}
-        for j, s in enumerate(sensors):
-            x = NoiseSource(noise_sigma(snr, power[s]), seed * 10 + j).add(r.accel[:, j])
-            ev = detect_departure(x, FS)
-            w = x[ev.sample_index :] if ev else x[-32000:]
+        for s, sw in sensor_windows(r.accel, list(sensors), snr, seed, FS).items():
+            w = sw.window if sw.window is not None else sw.noisy[-32000:]
             # A local mode is read only at its own support's sensor: elsewhere it is too weak to
             # tell from its neighbours (the paper's "small or zero" columns).
             found[name][s] = [ident(w, m) if OWN_SENSOR.get(m, s) == s else math.nan for m in FIG13_MODES]

@@ -11,8 +11,8 @@ from scour_sim_node.config import BridgeConfig, PassSpec, ScourState
 from scour_sim_node.fem.bridge import assemble
 from scour_sim_node.fem.modes import summarise
 from scour_sim_node.vbi import Pass
-from sensor_nodes.departure import detect_departure
-from sensor_nodes.noise import NoiseSource, noise_sigma, reference_power
+from sensor_nodes.noise import reference_power
+from sensor_nodes.windows import sensor_windows
 
 FS = 1000.0
 
@@ -94,11 +94,9 @@ def locator():
 def windows_of(spec, snr, seed, power):
     r = Pass(spec).run()
     out = {}
-    for j, s in enumerate(("S1", "S2", "S3", "S4")):
-        x = NoiseSource(noise_sigma(snr, power[s]), seed * 10 + j).add(r.accel[:, j])
-        ev = detect_departure(x, FS)
-        assert ev is not None
-        out[s] = x[ev.sample_index :]
+    for s, sw in sensor_windows(r.accel, ["S1", "S2", "S3", "S4"], snr, seed, FS).items():
+        assert sw.departure_index is not None
+        out[s] = sw.window
     return out
 
 
