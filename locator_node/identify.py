@@ -227,8 +227,10 @@ def free_decay_mode(
 
     Per order, the pole in ``band_hz`` (outside ``exclude_hz``) carrying the most energy (A²τ) is
     taken — at its own sensor a local mode dominates its band whichever way scour moved it; the
-    mode counts as identified when at least two orders agree within 1 % — a noise pole does not
-    persist across orders. The estimate is the median over the stable orders; ``sigma_hz`` is the
+    mode counts as identified when at least two orders agree within 1 % in frequency and within
+    max(0.005, 25 %) in damping ratio — a noise pole does not persist across orders (the classic
+    stabilisation-diagram rule; frequency alone let a weak near-undamped noise pole through when a
+    pass barely excited M6: −14 % in one healthy window of the study). The estimate is the median over the stable orders; ``sigma_hz`` is the
     Cramér–Rao bound at the window's white-noise floor combined with the spread over orders.
     No band-pass: the pencil models every mode present, so neighbours do not bias this one.
     """
@@ -253,9 +255,14 @@ def free_decay_mode(
             picks.append((best, explained, order))
     if not picks:
         return None
-    f_all = np.array([p.frequency_hz for p, _, _ in picks])
-    med = float(np.median(f_all))
-    stable = [(p, e, o) for p, e, o in picks if abs(p.frequency_hz - med) <= 0.01 * med]
+    med = float(np.median([p.frequency_hz for p, _, _ in picks]))
+    zeta_med = float(np.median([p.damping_ratio for p, _, _ in picks]))
+    stable = [
+        (p, e, o)
+        for p, e, o in picks
+        if abs(p.frequency_hz - med) <= 0.01 * med
+        and abs(p.damping_ratio - zeta_med) <= max(0.005, 0.25 * zeta_med)
+    ]
     if len(stable) < min(2, len(orders)):
         return None
     f = np.array([p.frequency_hz for p, _, _ in stable])

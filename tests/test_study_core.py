@@ -68,6 +68,38 @@ def test_unstable_or_bad_input_gives_no_estimate():
         free_decay_mode(noise, FS, (12, 8), 1.5, 250.0)
 
 
+def test_band_without_a_mode_rarely_gives_an_estimate():
+    """Strong modes below and above the band, only noise inside it (5 % RMS): damping stability
+    across orders rejects most of the noise poles that frequency stability alone let through
+    (measured: 4 of 40 noise draws yield an estimate with it, 12 of 40 without)."""
+    t = np.arange(1501) / FS
+    clean = decay(t, 5.61, 0.02, 0.4) + decay(t, 23.1, 0.09, 1.2, 0.5)
+    found = 0
+    for seed in range(40):
+        x = clean + np.random.default_rng(seed).normal(0, 0.05 * clean.std(), t.size)
+        found += free_decay_mode(x, FS, (11.2, 16.3), 1.5, 250.0) is not None
+    assert found <= 6
+
+
+def test_study_worst_healthy_m6_window_is_not_misread():
+    """The seed-1 study's healthy pass 517 (77 km/h, road C, SNR 12) barely excites M6: with
+    frequency-only stability the pencil read M6 at S4 as 13.67 Hz (−14 %, a 5 m pier scour's
+    shift). Now: no estimate, or one within 0.5 % of the noise-free healthy value (15.945 Hz)."""
+    from locator_node.locate import PLAN, Locator, LocatorConfig
+    from scour_sim_node.config import PassSpec
+    from scour_sim_node.vbi import Pass
+    from scourwatch.study import _reference_hz
+    from sensor_nodes.windows import sensor_windows
+
+    p = Pass(PassSpec(77.13, "C", 472163426, mass_factor=0.82))
+    r = p.run()
+    w = sensor_windows(r.accel, [s.name for s in p.sim.sensors], 12.03, 472163426, FS)["S4"].window
+    assert w is not None
+    m6 = next(m for m in PLAN if m.mode == "M6")
+    e = Locator(_reference_hz(), LocatorConfig()).identify(m6, w, FS)
+    assert e is None or abs(e.frequency_hz / 15.945 - 1) < 5e-3
+
+
 @pytest.mark.parametrize("persist", [1, 2])
 def test_alarm_false_alarm_rate_matches_target(persist):
     """Synthetic healthy data (heteroscedastic Gaussian, σ known up to scale): the share of healthy
