@@ -168,8 +168,8 @@ def fft_peak(
     if interpolate and 0 < k < spec.size - 1:
         a, b, c = np.log(spec[k - 1 : k + 2] + 1e-300)
         denom = a - 2 * b + c
-        if denom < 0:
-            freq += float(0.5 * (a - c) / denom) * (f[1] - f[0])
+        if denom < 0:  # the vertex of a peak lies within half a bin of its top bin (else: flat top)
+            freq += float(np.clip(0.5 * (a - c) / denom, -0.5, 0.5)) * (f[1] - f[0])
     quality = float(spec[k] ** 2 / max(np.sum(spec[sel] ** 2), 1e-300))
     return ModeEstimate(freq, float("nan"), quality, "fft")
 
@@ -230,7 +230,8 @@ def free_decay_mode(
     mode counts as identified when at least two orders agree within 1 % in frequency and within
     max(0.005, 25 %) in damping ratio — a noise pole does not persist across orders (the classic
     stabilisation-diagram rule; frequency alone let a weak near-undamped noise pole through when a
-    pass barely excited M6: −14 % in one healthy window of the study). The estimate is the median over the stable orders; ``sigma_hz`` is the
+    pass barely excited M6: −14 % in one healthy window of the study). The estimate is the median
+    over the stable orders; ``sigma_hz`` is the
     Cramér–Rao bound at the window's white-noise floor combined with the spread over orders.
     No band-pass: the pencil models every mode present, so neighbours do not bias this one.
     """

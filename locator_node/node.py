@@ -3,19 +3,21 @@ M4, M5, M6 against a baseline and publishes modal estimates and scour-location a
 
 from __future__ import annotations
 
+import math
 import statistics
 import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from rcl_interfaces.msg import ParameterDescriptor
 
 from locator_node.baseline import Baseline
 from locator_node.locate import Locator, LocatorConfig
 from locator_node.window import SensorBuffer, WindowError
-from msgs_schema import contract
+from msgs_schema import contract, params
 from msgs_schema.node_base import ScourNode
 from msgs_schema.runtime import seconds_to_stamp, spin_node, stamp_to_seconds
 from scour_sim_node.config import BridgeConfig
@@ -34,36 +36,22 @@ class PassState:
     """Sim time of the pass's sample 0, s."""
     fs: float = 1000.0
     done: bool = False
+    last_wall: float = 0.0
+    """Monotonic time this pass last received a block."""
+    second_departure: set[str] = field(default_factory=set)
 
 
 class LocatorNode(ScourNode):
     def __init__(self) -> None:
         super().__init__("scour_locator")
-        d = self.declare_parameter
-        d("baseline_passes", 3, ParameterDescriptor(description="healthy passes that make the baseline"))
-        d("window_s", 32.0, ParameterDescriptor(description="free vibration taken after each departure, s"))
-        d("method", "pencil", ParameterDescriptor(description="pencil (parametric) or fft"))
-        d(
-            "false_alarm_rate",
-            0.001,
-            ParameterDescriptor(
-                description="target probability that a healthy pass alarms; sets the threshold"
-            ),
-        )
-        d("persist", 1, ParameterDescriptor(description="consecutive alarming passes before an alert"))
-        d("baseline_file", "", ParameterDescriptor(description="load the baseline from here if it exists"))
-        d("save_baseline_file", "", ParameterDescriptor(description="save the baseline here once learnt"))
-        d(
-            "departure_grace_s",
-            2.0,
-            ParameterDescriptor(description="wait this long for the other sensors' departures"),
-        )
-        p = self.get_parameter
-        self.window_s = float(p("window_s").value)
-        self.grace_s = float(p("departure_grace_s").value)
-        self.save_baseline = str(p("save_baseline_file").value)
+        v = params.declare(self, "scour_locator")
+        self.window_s = v["window_s"]
+        self.grace_s = v["departure_grace_s"]
+        self.offline_after_s = v["offline_after_s"]
+        self.stuck_samples = v["stuck_samples"]
+        self.save_baseline = v["save_baseline_file"]
         baseline = None
-        bfile = str(p("baseline_file").value)
+        bfile = v["baseline_file"]
         if bfile and Path(bfile).exists():
             baseline = Baseline.load(bfile)
             self.get_logger().info(f"baseline loaded from {bfile}")
@@ -71,10 +59,10 @@ class LocatorNode(ScourNode):
         self.locator = Locator(
             reference,
             LocatorConfig(
-                baseline_passes=int(p("baseline_passes").value),
-                false_alarm_rate=float(p("false_alarm_rate").value),
-                persist=int(p("persist").value),
-                method=str(p("method").value),
+                baseline_passes=v["baseline_passes"],
+                false_alarm_rate=v["false_alarm_rate"],
+                persist=v["persist"],
+                method=v["method"],
             ),
             baseline,
         )
@@ -101,6 +89,17 @@ class LocatorNode(ScourNode):
         self.windows_done = 0
         self.alerts = 0
         self.last_problem = ""
+        self.last_wall: dict[str, float] = {}
+        """Sensor → monotonic time its last block arrived."""
+        self.offline: set[str] = set()
+        self.departure_reports: dict[tuple[str, int], int] = {}
+        self.last_departure: dict[str, str] = {}
+        self.windows_bad = 0
+        self.last_window = ""
+        self.notes: list[str] = []
+        self._worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="decide")
+        self._pending = 0
+        self._worker.submit(self._warm)
         self.create_timer(1.0, self.on_timer)
 
     # -- inputs ---------------------------------------------------------------------------
@@ -116,21 +115,42 @@ class LocatorNode(ScourNode):
             return
         self.blocks[s] += 1
         self.received[contract.sensor(s).name] += 1
+        self.last_wall[s] = time.monotonic()
+        if s in self.offline:
+            self.offline.discard(s)
+            self._note(f"{s} back online")
         st = self._pass(msg.pass_id)
+        st.last_wall = time.monotonic()
         if st.done:
             return
         if s not in st.buffers:
-            st.buffers[s] = SensorBuffer(msg.sample_rate_hz)
-            st.fs = msg.sample_rate_hz
-            st.t0 = stamp_to_seconds(msg.header.stamp) - int(msg.first_index) / msg.sample_rate_hz
-        st.buffers[s].add(int(msg.first_index), np.asarray(msg.accel, dtype=np.float64))
-        if msg.departure_index >= 0 and s not in st.departures:
+            st.buffers[s] = SensorBuffer(msg.sample_rate_hz, self.stuck_samples)
+            if len(st.buffers) == 1:
+                st.fs = msg.sample_rate_hz
+                st.t0 = stamp_to_seconds(msg.header.stamp) - int(msg.first_index) / msg.sample_rate_hz
+        buf = st.buffers[s]
+        n_notes = len(buf.notes)
+        buf.add(
+            int(msg.first_index), np.asarray(msg.accel, dtype=np.float64), stamp_to_seconds(msg.header.stamp)
+        )
+        for note in buf.notes[n_notes:]:
+            self._note(f"pass {msg.pass_id}: {s}: {note}")
+        if msg.departure_index >= 0:
             # In-band: in order with this sensor's samples, so the decision below never races.
-            st.departures[s] = (int(msg.departure_index), int(msg.departure_detected_at))
+            dep = (int(msg.departure_index), int(msg.departure_detected_at))
+            if s not in st.departures:
+                st.departures[s] = dep
+                self.last_departure[s] = f"pass {msg.pass_id} at sample {dep[0]}"
+            elif dep[0] != st.departures[s][0] and s not in st.second_departure:
+                st.second_departure.add(s)
+                self._note(
+                    f"pass {msg.pass_id}: {s}: second departure at sample {dep[0]} ignored "
+                    f"(first at {st.departures[s][0]})"
+                )
         # Each sensor's stream is in order: once every sensor has sent data of a newer pass, an
         # older pass is complete as it stands (whatever one fast sensor has already moved on to).
         self.latest_pass[s] = max(self.latest_pass.get(s, -1), int(msg.pass_id))
-        newest_everywhere = min(self.latest_pass.get(x, -1) for x in contract.SENSORS)
+        newest_everywhere = min(self.latest_pass.get(x, -1) for x in self.online())
         for pid, old in list(self.passes.items()):
             if pid < newest_everywhere and not old.done:
                 self._try_process(pid, old, final=True)
@@ -140,6 +160,10 @@ class LocatorNode(ScourNode):
         # Decisions use the departures carried in-band on the sensor blocks (on_block); the
         # event topic is counted here for diagnostics only.
         self.received[f"/bridge/sensor/{msg.sensor_id}/departure"] += 1
+        key = (str(msg.sensor_id), int(msg.pass_id))
+        self.departure_reports[key] = self.departure_reports.get(key, 0) + 1
+        if self.departure_reports[key] == 2:
+            self._note(f"pass {msg.pass_id}: {msg.sensor_id}: departure reported twice (de-duplicated)")
 
     # -- processing -----------------------------------------------------------------------
     def _try_process(self, pass_id: int, st: PassState, final: bool = False) -> None:
@@ -156,14 +180,15 @@ class LocatorNode(ScourNode):
         # detected by then has missed it).
         first_detected = min(d for _, d in st.departures.values())
         bound = first_detected + round(self.grace_s * st.fs)
-        ends = [b.end_index for b in st.buffers.values()] or [0]
-        all_in = len(st.departures) == len(contract.SENSORS)
-        waited = len(st.buffers) == len(contract.SENSORS) and min(ends) >= bound + round(st.fs)
+        expected = self.online()
+        ends = [st.buffers[x].end_index for x in expected if x in st.buffers] or [0]
+        all_in = all(x in st.departures for x in expected)
+        waited = all(x in st.buffers for x in expected) and min(ends) >= bound + round(st.fs)
         if not (all_in or waited or final):
             return
         used = [i for i, d in st.departures.values() if d <= bound]
         start = int(statistics.median(used))
-        if not final and (len(st.buffers) < len(contract.SENSORS) or min(ends) < start + n):
+        if not final and (any(x not in st.buffers for x in expected) or min(ends) < start + n):
             return
         st.done = True
         windows: dict[str, np.ndarray] = {}
@@ -171,13 +196,49 @@ class LocatorNode(ScourNode):
         for s in contract.SENSORS:
             buf = st.buffers.get(s)
             if buf is None:
-                problems.append(f"{s}: no data")
+                problems.append(f"{s}: {'offline' if s in self.offline else 'no data'}")
                 continue
-            problems += [f"{s}: {p}" for p in buf.problems]
+            if buf.problems:  # unrepairable (a clock jump, a duplicate that differs): not used
+                problems += [f"{s}: {p}" for p in buf.problems]
+                continue
             try:
                 windows[s] = buf.window(start, n)
             except WindowError as exc:
                 problems.append(f"{s}: {exc}")
+        for pid in [k for k in self.passes if k < pass_id - 2]:
+            del self.passes[pid]
+        # The decision runs on one worker thread, in pass order: identification and the first
+        # FE inversion take seconds, and the executor must keep taking blocks, timing sensors
+        # out and publishing diagnostics meanwhile.
+        self._pending += 1
+        self._worker.submit(self._decide_safely, pass_id, st, windows, problems, start, n)
+
+    def _warm(self) -> None:
+        """Each support's shift-versus-depth curves (~0.5 s of eigen-solves), before the first alarm."""
+        model = self.locator.shift_model
+        for support in ("lhs", "pier", "rhs"):
+            for mode in ("M1", "M4", "M5", "M6"):
+                model.curve(support, mode)
+
+    def _decide_safely(self, *args: Any) -> None:
+        try:
+            self._decide(*args)
+        except Exception as exc:  # never a silent death of the decisions
+            self.get_logger().error(f"pass {args[0]}: decision failed: {type(exc).__name__}: {exc}")
+            self._publish_bad(args[0], args[1], args[4], args[5], f"decision failed: {exc}")
+        finally:
+            self._pending -= 1
+            self._publish_status()  # every decision shows on /diagnostics at once
+
+    def _decide(
+        self,
+        pass_id: int,
+        st: PassState,
+        windows: dict[str, np.ndarray],
+        problems: list[str],
+        start: int,
+        n: int,
+    ) -> None:
         ok = not problems
         if not ok and not windows:
             self._publish_bad(pass_id, st, start, n, "; ".join(problems))
@@ -188,6 +249,11 @@ class LocatorNode(ScourNode):
             return
         result = self.locator.process(windows, st.fs)
         self.windows_done += 1
+        sensors = ", ".join(sorted(windows))
+        self.last_window = f"pass {pass_id}: " + ("ok" if ok else f"used {sensors}; " + "; ".join(problems))
+        if not ok:
+            self.last_problem = self.last_window
+            self.windows_bad += 1
         t_start = st.t0 + start / st.fs
         t_end = t_start + n / st.fs
         msg = self._ModalEstimates()
@@ -233,8 +299,6 @@ class LocatorNode(ScourNode):
         else:
             state = "learning baseline" if result.learning else "no scour"
             self.get_logger().info(f"pass {pass_id}: {state}")
-        for pid in [k for k in self.passes if k < pass_id - 2]:
-            del self.passes[pid]
 
     def _publish_bad(self, pass_id: int, st: PassState, start: int, n: int, reason: str) -> None:
         self.last_problem = f"pass {pass_id}: {reason}"
@@ -248,15 +312,65 @@ class LocatorNode(ScourNode):
         msg.reason = reason
         self.publish(self.modes_pub, msg)
         self.windows_done += 1
+        self.windows_bad += 1
+        self.last_window = self.last_problem
+
+    def online(self) -> list[str]:
+        """Sensors the decisions wait for: all but those found offline (never none)."""
+        return [s for s in contract.SENSORS if s not in self.offline] or list(contract.SENSORS)
+
+    def _note(self, text: str) -> None:
+        self.notes = [*self.notes[-19:], text]
+        self.get_logger().warning(text)
 
     def on_timer(self) -> None:
-        values = {
+        now = time.monotonic()
+        # A sensor silent while another one talks is offline; the graph then decides without it.
+        talking = [s for s, t in self.last_wall.items() if now - t < self.offline_after_s]
+        if talking:
+            for s in contract.SENSORS:
+                silent = now - self.last_wall.get(s, -math.inf)
+                if s not in self.offline and silent > self.offline_after_s:
+                    self.offline.add(s)
+                    age = "no data yet" if not math.isfinite(silent) else f"no data for {silent:.1f} s"
+                    self._note(f"{s} offline ({age}); locating with {', '.join(self.online())}")
+        # A pass that no block has reached for offline_after_s is over as it stands (its last
+        # departure never seen, or its sensors gone): decide it now rather than wait forever.
+        for pid, st in list(self.passes.items()):
+            if not st.done and st.buffers and now - st.last_wall > self.offline_after_s:
+                self._try_process(pid, st, final=True)
+        self._publish_status()
+
+    def _publish_status(self) -> None:
+        now = time.monotonic()
+        values: dict[str, Any] = {
             "windows": self.windows_done,
+            "windows_with_problems": self.windows_bad,
             "alerts": self.alerts,
             "baseline": "learning" if self.locator.learning() else "ready",
-            **{f"blocks_{s}": c for s, c in self.blocks.items()},
+            "baseline_windows": self.locator.windows_learnt,
+            "offline": ",".join(sorted(self.offline)) or "none",
+            "decisions_pending": self._pending,
+            "last_window": self.last_window or "none",
         }
-        self.publish_diagnostics(1 if self.last_problem else 0, self.last_problem or "ok", values)
+        for s in contract.SENSORS:
+            silent = now - self.last_wall[s] if s in self.last_wall else math.inf
+            values[f"{s}_blocks"] = self.blocks[s]
+            values[f"{s}_silent_s"] = f"{silent:.1f}" if math.isfinite(silent) else "never"
+            values[f"{s}_last_departure"] = self.last_departure.get(s, "none")
+        if self.notes:
+            values["last_note"] = self.notes[-1]
+        level = 1 if (self.last_problem or self.offline or self.notes) else 0
+        message = (
+            f"offline: {', '.join(sorted(self.offline))}"
+            if self.offline
+            else self.last_problem or (self.notes[-1] if self.notes else "ok")
+        )
+        self.publish_diagnostics(level, message, values)
+
+    def on_shutdown(self) -> None:
+        self._worker.shutdown(wait=True)  # the decisions already taken get published first
+        super().on_shutdown()
 
     def stats(self) -> dict[str, Any]:
         return {**super().stats(), "blocks": dict(self.blocks), "windows": self.windows_done}

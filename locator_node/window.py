@@ -1,15 +1,64 @@
-"""Free-vibration windows assembled from sample blocks, with gap, duplicate and NaN checks."""
+"""Free-vibration windows assembled from sample blocks, and what can be wrong with them.
+
+Blocks are placed by their first sample index, so a block that arrives out of order, or an exact
+duplicate, is repaired exactly (and noted). Everything that cannot be repaired — a gap, a duplicate
+that differs, a non-finite sample, a stuck or clipped channel, a clock jump in the stamps — makes
+the window unusable, with a message naming the sample.
+"""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
 
+STUCK_SAMPLES = 50
+"""Identical samples in a row that mean a stuck channel (noise never repeats a float 50 times)."""
+CLIP_SAMPLES = 3
+"""Separate runs of repeated samples at one |value| that mean a clipped (saturated) channel."""
+
 
 class WindowError(ValueError):
     """The window cannot be used (a gap, a duplicate, a non-finite sample, too short)."""
+
+
+def _runs(x: NDArray[np.float64]) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+    """Starts and lengths of the runs of identical consecutive samples."""
+    starts = np.concatenate(([0], np.flatnonzero(np.diff(x) != 0) + 1)) if x.size else np.zeros(0, np.intp)
+    lengths = np.diff(np.concatenate((starts, [x.size])))
+    return starts.astype(np.intp), lengths.astype(np.intp)
+
+
+def longest_run(x: NDArray[np.float64]) -> tuple[int, int]:
+    """(length, start) of the longest run of identical consecutive samples."""
+    if x.size == 0:
+        return 0, 0
+    starts, lengths = _runs(x)
+    k = int(np.argmax(lengths))
+    return int(lengths[k]), int(starts[k])
+
+
+def sample_problem(x: NDArray[np.float64], first_index: int = 0, stuck_samples: int = STUCK_SAMPLES) -> str:
+    """'' if the samples look like a live accelerometer, else what is wrong (NaN/inf, stuck, clipped)."""
+    bad = np.flatnonzero(~np.isfinite(x))
+    if bad.size:
+        return f"non-finite sample {int(bad[0]) + first_index}"
+    # Clipped: the same limit reached again and again — several separate runs (≥ 2 samples) at
+    # one |value|; live float samples never repeat. One long run at one value: a stuck channel.
+    starts, lengths = _runs(x)
+    flat = lengths >= 2
+    if np.count_nonzero(flat) >= CLIP_SAMPLES:
+        levels, counts = np.unique(np.abs(x[starts[flat]]), return_counts=True)
+        k = int(np.argmax(counts))
+        if counts[k] >= CLIP_SAMPLES:
+            hit = int(starts[flat][np.abs(x[starts[flat]]) == levels[k]][0]) + first_index
+            return f"clipped at ±{levels[k]:.4g}: {counts[k]} runs at the limit from sample {hit}"
+    run, at = longest_run(x)
+    if run >= stuck_samples:
+        return f"stuck channel: {run} identical samples from sample {at + first_index}"
+    return ""
 
 
 @dataclass
@@ -17,14 +66,38 @@ class SensorBuffer:
     """Blocks of one sensor in one pass, keyed by their first sample index."""
 
     sample_rate_hz: float
+    stuck_samples: int = STUCK_SAMPLES
     blocks: dict[int, NDArray[np.float64]] = field(default_factory=dict)
     problems: list[str] = field(default_factory=list)
+    """What makes this pass's data unusable for this sensor."""
+    notes: list[str] = field(default_factory=list)
+    """What was wrong but repaired exactly (out-of-order blocks, identical duplicates)."""
+    t0_s: float | None = None
+    """Stamp of sample 0 as the first block gave it, s."""
+    _last_first: int = -1
 
-    def add(self, first_index: int, samples: NDArray[np.float64]) -> None:
+    def add(self, first_index: int, samples: NDArray[np.float64], stamp_s: float | None = None) -> None:
+        samples = np.asarray(samples, dtype=np.float64)
+        if stamp_s is not None and math.isfinite(stamp_s):
+            t0 = stamp_s - first_index / self.sample_rate_hz
+            if self.t0_s is None:
+                self.t0_s = t0
+            elif abs(t0 - self.t0_s) > 0.5 / self.sample_rate_hz:
+                jump = t0 - self.t0_s
+                msg = f"clock jump of {jump:+.3f} s at sample {first_index}"
+                if not any(p.startswith("clock jump") for p in self.problems):
+                    self.problems.append(msg)
         if first_index in self.blocks:
-            self.problems.append(f"duplicate block at sample {first_index}")
+            old = self.blocks[first_index]
+            if old.shape == samples.shape and np.array_equal(old, samples, equal_nan=True):
+                self.notes.append(f"duplicate block at sample {first_index} (identical, dropped)")
+            else:
+                self.problems.append(f"duplicate block at sample {first_index} (differs)")
             return
-        self.blocks[first_index] = np.asarray(samples, dtype=np.float64)
+        if first_index < self._last_first:
+            self.notes.append(f"out-of-order block at sample {first_index} (placed by index)")
+        self._last_first = max(self._last_first, first_index)
+        self.blocks[first_index] = samples
 
     @property
     def end_index(self) -> int:
@@ -48,7 +121,7 @@ class SensorBuffer:
         if not have.all():
             missing = int(np.flatnonzero(~have)[0]) + start
             raise WindowError(f"gap: sample {missing} missing in window [{start}, {start + n})")
-        bad = np.flatnonzero(~np.isfinite(out))
-        if bad.size:
-            raise WindowError(f"non-finite sample {int(bad[0]) + start} in window [{start}, {start + n})")
+        problem = sample_problem(out, start, self.stuck_samples)
+        if problem:
+            raise WindowError(f"{problem} in window [{start}, {start + n})")
         return out

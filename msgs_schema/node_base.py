@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import time
 from collections import defaultdict
 from pathlib import Path
@@ -23,7 +24,12 @@ class ScourNode(Node):
         self.declare_parameter(
             "stats_file", "", ParameterDescriptor(description="write per-topic message counts here at exit")
         )
-        self.stats_file = str(self.get_parameter("stats_file").value)
+        self.restarts = int(os.environ.get("SCOURWATCH_RESTARTS", "0") or 0)
+        """How often the launcher restarted this node; each life writes its own stats file."""
+        stats = str(self.get_parameter("stats_file").value)
+        if stats and self.restarts:
+            stats = str(Path(stats).with_suffix(f".life{self.restarts}.json"))
+        self.stats_file = stats
         self.published: dict[str, int] = defaultdict(int)
         self.received: dict[str, int] = defaultdict(int)
         self.diag_pub = self.create_publisher(
@@ -46,9 +52,15 @@ class ScourNode(Node):
         deadline = time.monotonic() + timeout_s
         ok = True
         for pub in publishers:
-            left = max(0.0, deadline - time.monotonic())
             try:
-                ok &= bool(pub.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9))))
+                # In slices: a blocking C call would hold off SIGINT for the whole wait (a reader
+                # that crashed stays matched until its lease expires, and is never going to ack).
+                while not pub.wait_for_all_acked(
+                    Duration(nanoseconds=int(min(0.5, max(0.0, deadline - time.monotonic())) * 1e9))
+                ):
+                    if time.monotonic() >= deadline:
+                        ok = False
+                        break
             except Exception as exc:
                 self.get_logger().warning(f"{pub.topic_name}: cannot wait for acknowledgements: {exc}")
                 ok = False
@@ -65,5 +77,8 @@ class ScourNode(Node):
         # every message counted as published is also in the bag.
         if not self.wait_for_delivery(list(self.publishers), timeout_s=5.0):
             self.get_logger().warning("some messages were not acknowledged before exit")
+        self.write_stats()
+
+    def write_stats(self) -> None:
         if self.stats_file:
             Path(self.stats_file).write_text(json.dumps(self.stats()))

@@ -450,6 +450,36 @@ class PassSpec:
 SENSOR_NAMES: tuple[str, ...] = tuple(s.name for s in DEFAULT_SENSORS)
 
 
+def _faults_field(raw: Any, n_passes: int) -> dict[str, tuple[dict[str, Any], ...]]:
+    """``faults: [{sensor: S2, kind: gap, pass: 3, at_s: 10, duration_s: 1}, …]`` checked field by field."""
+    from sensor_nodes.faults import Fault
+
+    if not isinstance(raw, list):
+        raise ConfigError("faults: must be a list like [{sensor: S2, kind: gap, pass: 3}]")
+    out: dict[str, list[dict[str, Any]]] = {}
+    for i, f in enumerate(raw):
+        where = f"faults[{i}]"
+        if not isinstance(f, Mapping):
+            raise ConfigError(f"{where}: expected a mapping like {{sensor: S2, kind: gap, pass: 3}}")
+        unknown = sorted(set(f) - {"sensor", "kind", "pass", "at_s", "duration_s", "value"})
+        if unknown:
+            raise ConfigError(f"{where}.{unknown[0]}: unknown key")
+        sensor = f.get("sensor")
+        if sensor not in SENSOR_NAMES:
+            raise ConfigError(f"{where}.sensor = {sensor!r}: must be one of {', '.join(SENSOR_NAMES)}")
+        pass_id = _int_field(f.get("pass", 0), f"{where}.pass", minimum=0)
+        if pass_id >= n_passes:
+            raise ConfigError(f"{where}.pass = {pass_id}: the scenario has passes 0–{n_passes - 1}")
+        item: dict[str, Any] = {"kind": f.get("kind"), "pass_id": pass_id}
+        item.update({k: f[k] for k in ("at_s", "duration_s", "value") if k in f})
+        try:
+            Fault(**item)
+        except (TypeError, ValueError) as exc:
+            raise ConfigError(f"{where}: {exc}") from None
+        out.setdefault(str(sensor), []).append(item)
+    return {s: tuple(v) for s, v in out.items()}
+
+
 @dataclass(frozen=True)
 class Scenario:
     """What ``scourwatch run`` plays through the graph (YAML; every field named in its errors)."""
@@ -461,6 +491,14 @@ class Scenario:
     snr: dict[str, float] = field(default_factory=lambda: {s: 10.0 for s in SENSOR_NAMES})
     """Power SNR per sensor (sensor_nodes.noise states the definition)."""
     baseline_passes: int = 3
+    faults: dict[str, tuple[dict[str, Any], ...]] = field(default_factory=dict)
+    """Injected sensor faults (tests, soaks): sensor → its faults (sensor_nodes.faults.Fault fields)."""
+
+    def faults_json(self, sensor: str) -> str:
+        """The sensor node's ``faults`` parameter."""
+        import json
+
+        return json.dumps(list(self.faults.get(sensor, ())))
 
     @property
     def simulation(self) -> SimulationConfig:
@@ -480,7 +518,7 @@ class Scenario:
     def from_dict(cls, data: Any) -> Scenario:
         if not isinstance(data, Mapping):
             raise ConfigError("scenario: expected a mapping with a 'passes' list")
-        known = {"seed", "dt", "free_vibration_s", "snr", "baseline_passes", "passes"}
+        known = {"seed", "dt", "free_vibration_s", "snr", "baseline_passes", "passes", "faults"}
         unknown = sorted(set(data) - known)
         if unknown:
             raise ConfigError(f"{unknown[0]}: unknown scenario key (known: {', '.join(sorted(known))})")
@@ -533,8 +571,9 @@ class Scenario:
                 msg = str(exc)
                 raise ConfigError(msg if msg.startswith(where) else f"{where}: {msg}") from None
             passes.append(spec)
+        faults = _faults_field(data.get("faults") or [], len(passes))
         try:
-            scenario = cls(tuple(passes), seed, dt, free, snr, baseline)
+            scenario = cls(tuple(passes), seed, dt, free, snr, baseline, faults)
             scenario.simulation  # noqa: B018 — validates dt and free_vibration_s
         except ConfigError:
             raise
@@ -558,6 +597,11 @@ class Scenario:
                     "scour": {k: v for k, v in p.scour.as_dict().items() if v},
                 }
                 for p in self.passes
+            ],
+            "faults": [
+                {"sensor": sensor, **{("pass" if k == "pass_id" else k): v for k, v in f.items()}}
+                for sensor, items in self.faults.items()
+                for f in items
             ],
         }
 

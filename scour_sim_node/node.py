@@ -12,9 +12,8 @@ import time
 from typing import Any
 
 import numpy as np
-from rcl_interfaces.msg import ParameterDescriptor
 
-from msgs_schema import contract
+from msgs_schema import contract, params
 from msgs_schema.node_base import ScourNode
 from msgs_schema.runtime import seconds_to_stamp, spin_node
 from scour_sim_node.config import BridgeConfig, Scenario, SimulationConfig
@@ -25,35 +24,20 @@ TAIL_S = 1.0
 starts at a (slightly late) detected departure still fits inside the pass."""
 
 
-def _describe(text: str) -> ParameterDescriptor:
-    return ParameterDescriptor(description=text)
-
-
 class ScourSimNode(ScourNode):
     def __init__(self) -> None:
         super().__init__("scour_sim")
-        d = self.declare_parameter
-        d("scenario_file", "", _describe("scenario YAML (see scenarios/default.yaml)"))
-        d("bridge_config", "", _describe("bridge model YAML; empty = SPEC defaults"))
-        d("block_size", 250, _describe("samples per published block"))
-        d("realtime_factor", 40.0, _describe("publish at most this × real time (0 = no limit)"))
-        d("wait_for_subscribers_s", 60.0, _describe("give up if the graph is not up by then"))
-        d("subscribers_per_raw_topic", 1, _describe("sensor nodes + recorders to wait for on raw topics"))
-        d("subscribers_per_sensor_topic", 1, _describe("locators + recorders to wait for on sensor topics"))
-        p = self.get_parameter
-        path = str(p("scenario_file").value)
+        v = params.declare(self, "scour_sim")
+        path = v["scenario_file"]
         if not path:
             raise ValueError("parameter scenario_file is required")
         self.scenario = Scenario.from_yaml(path)
-        bc = str(p("bridge_config").value)
-        self.bridge = BridgeConfig.from_yaml(bc) if bc else BridgeConfig()
-        self.block_size = int(p("block_size").value)
-        if self.block_size < 1:
-            raise ValueError(f"block_size = {self.block_size}: must be ≥ 1")
-        self.rtf = float(p("realtime_factor").value)
-        self.wait_s = float(p("wait_for_subscribers_s").value)
-        self.n_raw = int(p("subscribers_per_raw_topic").value)
-        self.n_sub = int(p("subscribers_per_sensor_topic").value)
+        self.bridge = BridgeConfig.from_yaml(v["bridge_config"]) if v["bridge_config"] else BridgeConfig()
+        self.block_size = v["block_size"]
+        self.rtf = v["realtime_factor"]
+        self.wait_s = v["wait_for_subscribers_s"]
+        self.n_raw = v["subscribers_per_raw_topic"]
+        self.n_sub = v["subscribers_per_sensor_topic"]
         base = self.scenario.simulation
         self.sim = SimulationConfig(dt=base.dt, free_vibration_s=base.free_vibration_s + TAIL_S)
         self.sensors = [s.name for s in self.sim.sensors]

@@ -14,6 +14,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import NoReturn
 
+from msgs_schema.params import ParamError
 from scour_sim_node.config import BridgeConfig, ConfigError, ScourState
 from scourwatch.bag.rosbag2 import BagError
 
@@ -155,8 +156,14 @@ def cmd_run(args: argparse.Namespace) -> int:
     params = Path(args.params) if args.params else None
     if params is not None and not params.is_file():
         raise UsageError(f"--params {params}: no such file")
+    if params is not None:
+        from msgs_schema.params import validate_params_file
+
+        validate_params_file(params)  # before anything starts: no node dies of it, no partial bag
     if not 0 <= args.domain_id <= 101:
         raise UsageError(f"--domain-id {args.domain_id}: must be 0–101")
+    if not 0 <= args.max_restarts <= 100:
+        raise UsageError(f"--max-restarts {args.max_restarts}: must be 0–100")
     print(
         f"scourwatch run: {len(scenario.passes)} passes, baseline {scenario.baseline_passes}, "
         f"domain {args.domain_id}, logs in {args.log_dir}",
@@ -175,21 +182,30 @@ def cmd_run(args: argparse.Namespace) -> int:
         from scourwatch.bag.rosbag2 import info as bag_info
 
         bag_info(replay)  # a clear error now rather than a failed node later
+
+    def on_event(text: str) -> None:
+        print(f"scourwatch run: {text}", file=sys.stderr, flush=True)
+
     result = run_graph(
         scenario_path, params, args.domain_id, Path(args.log_dir), stats_dir, on_alert, args.timeout,
-        bag=bag, replay=replay, rate=args.rate,
+        bag=bag, replay=replay, rate=args.rate, max_restarts=args.max_restarts, on_event=on_event,
     )  # fmt: skip
     if bag is not None:
         print(f"bag: {bag}")
     if args.alerts_json:
-        keys = ("pass", "location", "supports", "depths_m", "depth_sigma_m", "shifts_percent", "stamp")
+        keys = (
+            "pass", "location", "supports", "depths_m", "depth_sigma_m", "shifts_percent",
+            "sensors_used", "confidence", "stamp",
+        )  # fmt: skip
         Path(args.alerts_json).write_text(
             json.dumps([{k: a[k] for k in keys} for a in result.alerts], indent=1)
         )
     bad = [p for p, w in sorted(result.windows.items()) if not w["ok"]]
     print(
         f"done in {result.wall_s:.1f} s: {len(result.windows)}/{len(scenario.passes)} passes processed, "
-        f"{len(result.alerts)} alert(s)" + (f", windows not used: {bad}" if bad else "")
+        f"{len(result.alerts)} alert(s)"
+        + (f", windows not used: {bad}" if bad else "")
+        + (f", {len(result.restarts)} restart(s)" if result.restarts else "")
     )
     if result.interrupted:
         print("scourwatch run: interrupted; every node stopped", file=sys.stderr)
@@ -319,6 +335,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--alerts-json", metavar="OUT", help="write the alerts as a JSON list")
     p.add_argument("--params", metavar="FILE", help="ROS parameters YAML for the nodes (config/params.yaml)")
     p.add_argument(
+        "--max-restarts", type=int, default=3, metavar="N",
+        help="restart a sensor or the locator that dies up to N times (back-off 0.5 s × 2^attempt)",
+    )  # fmt: skip
+    p.add_argument(
         "--domain-id", type=int, default=42, help="ROS_DOMAIN_ID (default 42); DDS stays on localhost"
     )
     p.add_argument("--log-dir", default="out/logs", help="where each node's log goes (default out/logs)")
@@ -375,7 +395,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except UsageError as exc:
         print(f"{exc.prog}: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
-    except (ConfigError, BagError) as exc:
+    except (ConfigError, BagError, ParamError) as exc:
         print(f"scourwatch: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:

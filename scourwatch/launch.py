@@ -32,9 +32,20 @@ class NodeProcess:
     log_path: Path
     proc: subprocess.Popen[bytes] | None = None
     log: Any = None
+    restarts: int = 0
+    restart_at: float | None = None
+    """Monotonic time a restart is due (None: none pending)."""
+
+    @property
+    def restartable(self) -> bool:
+        """Sensors and the locator come back; the sim (it would replay the scenario from the start)
+        and the recorder (its bag is closed) do not: their death fails the run."""
+        return self.name.startswith("scour_sensor_") or self.name == "scour_locator"
 
     def start(self, env: dict[str, str]) -> None:
-        self.log = open(self.log_path, "wb")
+        if self.log is None:
+            self.log = open(self.log_path, "ab" if self.restarts else "wb")
+        env = {**env, "SCOURWATCH_RESTARTS": str(self.restarts)}
         self.proc = subprocess.Popen(
             self.cmd, env=env, stdout=self.log, stderr=subprocess.STDOUT, start_new_session=True
         )
@@ -71,6 +82,8 @@ class RunResult:
     wall_s: float = 0.0
     stats: dict[str, Any] = field(default_factory=dict)
     cpu_s: dict[str, float] = field(default_factory=dict)
+    restarts: list[dict[str, Any]] = field(default_factory=list)
+    """One entry per restart: node, exit status, attempt, back-off, s since start."""
     first_block_wall: float | None = None
     """Monotonic time the first /clock message arrived (data started flowing)."""
     last_window_wall: float | None = None
@@ -139,7 +152,10 @@ def node_commands(
             "snr": float(scenario.snr[s]),
             "seed": scenario.seed * 100 + k,
             "reference_dt": scenario.dt,
+            "subscribers": 2 if bag is not None else 1,
         }
+        if scenario.faults.get(s):
+            params["faults"] = "'" + scenario.faults_json(s) + "'"  # a YAML string, not a list
         out.append((f"scour_sensor_{s}", _entry_point("scour-sensor") + ros(f"scour_sensor_{s}", params)))
     out.append(
         (
@@ -163,7 +179,14 @@ def run_graph(
     bag: Path | None = None,
     replay: Path | None = None,
     rate: float = 1.0,
+    max_restarts: int = 3,
+    backoff_s: float = 0.5,
+    on_event: Any = None,
 ) -> RunResult:
+    """Start the graph and watch it until every pass is processed. A sensor or the locator that
+    dies is restarted up to ``max_restarts`` times, after ``backoff_s`` × 2^attempt (logged, and
+    reported through ``on_event``); a node out of restarts, the sim or the recorder failing
+    fails the run."""
     scenario = Scenario.from_yaml(scenario_path)
     env = localhost_defaults(domain_id=domain_id)
     os.environ.update({k: env[k] for k in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID")})
@@ -233,10 +256,32 @@ def run_graph(
                     time.sleep(0.05)
         while True:
             rclpy.spin_once(monitor, timeout_sec=0.1)
+            now = time.monotonic()
             for n in nodes:
                 rc = n.returncode
-                if rc is not None and rc != 0 and n.name not in result.failed:
-                    result.failed.append(n.name)
+                if n.restart_at is not None and now >= n.restart_at:
+                    n.restart_at = None
+                    n.start(env)
+                elif rc is not None and rc != 0 and n.restart_at is None and n.name not in result.failed:
+                    if n.restartable and n.restarts < max_restarts:
+                        delay = backoff_s * 2**n.restarts
+                        n.restarts += 1
+                        n.restart_at = now + delay
+                        event = {
+                            "node": n.name,
+                            "exit": rc,
+                            "attempt": n.restarts,
+                            "backoff_s": delay,
+                            "t_s": round(now - t0, 3),
+                        }
+                        result.restarts.append(event)
+                        if on_event:
+                            on_event(
+                                f"{n.name} exited with status {rc}; restart {n.restarts}/{max_restarts} "
+                                f"in {delay:g} s"
+                            )
+                    else:
+                        result.failed.append(n.name)
             if result.failed:
                 break
             if len(result.windows) >= len(scenario.passes):

@@ -3,44 +3,40 @@ its own (noisy) signal that the vehicle has left the bridge. Never reads ground 
 
 from __future__ import annotations
 
+import copy
+import os
 import sys
+import time
 from typing import Any
 
 import numpy as np
-from rcl_interfaces.msg import ParameterDescriptor
 
-from msgs_schema import contract
+from locator_node.window import sample_problem
+from msgs_schema import contract, params
 from msgs_schema.node_base import ScourNode
 from msgs_schema.runtime import seconds_to_stamp, spin_node, stamp_to_seconds
 from scour_sim_node.config import SimulationConfig
 from sensor_nodes.departure import DepartureDetector
+from sensor_nodes.faults import FaultPlan, OutBlock, parse_faults
 from sensor_nodes.noise import NoiseSource, noise_sigma, reference_power
 
 
 class SensorNode(ScourNode):
     def __init__(self) -> None:
         super().__init__("scour_sensor")
-        d = self.declare_parameter
-        d("sensor_id", "S1", ParameterDescriptor(description="S1..S4"))
-        d(
-            "snr",
-            10.0,
-            ParameterDescriptor(description="power SNR against the reference pass (sensor_nodes.noise)"),
-        )
-        d("seed", 0, ParameterDescriptor(description="seed of this sensor's noise"))
-        d(
-            "reference_dt",
-            0.001,
-            ParameterDescriptor(description="dt of the reference pass that calibrates the SNR"),
-        )
-        p = self.get_parameter
-        self.sensor_id = str(p("sensor_id").value)
-        if self.sensor_id not in contract.SENSORS:
-            raise ValueError(f"sensor_id = {self.sensor_id!r}: must be one of {contract.SENSORS}")
-        snr = float(p("snr").value)
-        power = reference_power(SimulationConfig(dt=float(p("reference_dt").value)))[self.sensor_id]
+        v = params.declare(self, "scour_sensor")
+        self.sensor_id = v["sensor_id"]
+        snr = v["snr"]
+        power = reference_power(SimulationConfig(dt=v["reference_dt"]))[self.sensor_id]
         self.sigma = noise_sigma(snr, power)
-        self.noise = NoiseSource(self.sigma, int(p("seed").value))
+        self.noise = NoiseSource(self.sigma, v["seed"])
+        self.faults = parse_faults(v["faults"])
+        self.stuck_samples = v["stuck_samples"]
+        self.plan: FaultPlan | None = None
+        self.need_subscribers = v["subscribers"]
+        self.wait_for_subscribers_s = v["wait_for_subscribers_s"]
+        self._held: list[tuple[Any, Any]] | None = [] if self.need_subscribers > 0 else None
+        self._started = time.monotonic()
 
         from scour_msgs.msg import AccelBlock, Departure
 
@@ -56,35 +52,64 @@ class SensorNode(ScourNode):
         self.sub = self.create_subscription(AccelBlock, t_in.name, self.on_block, q(t_in.qos))
         self.detectors: dict[int, DepartureDetector] = {}
         self.departures = 0
+        self.last_departure = "none"
         self.problems: list[str] = []
         self.create_timer(1.0, self.on_timer)
         self.get_logger().info(f"{self.sensor_id}: SNR {snr:g} → noise σ {self.sigma:.3e} m/s²")
+        self.on_timer()  # a first status at once (latched): a restarted sensor says so before data flows
 
     def on_block(self, msg: Any) -> None:
         self.received[self.sub.topic_name] += 1
-        noisy = self.noise.add(np.asarray(msg.accel, dtype=np.float64))
-        msg.accel = noisy
-        det = self.detectors.get(msg.pass_id)
+        pid, first = int(msg.pass_id), int(msg.first_index)
+        if self.plan is None:
+            self.plan = FaultPlan(self.faults, msg.sample_rate_hz)
+        if self.restarts == 0 and self.plan.crash_due(pid, first):  # only in the node's first life
+            self.get_logger().error(f"pass {pid}: injected crash at sample {first}")
+            self.write_stats()  # the black box: what this life published, for the soak's count
+            os._exit(3)  # a hard crash: no goodbye, no acknowledgements (what the launcher must survive)
+        noisy = self.plan.samples(pid, first, self.noise.add(np.asarray(msg.accel, dtype=np.float64)))
+        problem = sample_problem(noisy, first, self.stuck_samples)
+        if problem:
+            self._problem(f"pass {pid}: {problem}")
+        det = self.detectors.get(pid)
         if det is None:
-            det = self.detectors[msg.pass_id] = DepartureDetector(msg.sample_rate_hz)
-            for old in [k for k in self.detectors if k < msg.pass_id - 1]:
+            det = self.detectors[pid] = DepartureDetector(msg.sample_rate_hz)
+            for old in [k for k in self.detectors if k < pid - 1]:
                 del self.detectors[old]
+            if first > 0:  # joined mid-pass (a restart): whether the truck was on is unknown
+                self._problem(f"pass {pid}: joined at sample {first}; no departure detection this pass")
+                det = self.detectors[pid] = _Dead()  # type: ignore[assignment]
         event = None
         try:
-            event = det.feed(noisy, int(msg.first_index))
+            event = det.feed(noisy, first)
         except ValueError as exc:  # gap or bad samples: this pass's detection is abandoned, said once
-            self.problems.append(f"pass {msg.pass_id}: {exc}")
-            self.get_logger().warning(f"pass {msg.pass_id}: departure detection stopped: {exc}")
-            self.detectors[msg.pass_id] = _Dead()  # type: ignore[assignment]
-        found = getattr(self.detectors[msg.pass_id], "event", None)
-        if found is not None:
+            self._problem(f"pass {pid}: departure detection stopped: {exc}")
+            self.detectors[pid] = _Dead()  # type: ignore[assignment]
+        found = getattr(self.detectors[pid], "event", None)
+        missed = bool(self.plan.of(pid, "miss_departure"))
+        if found is not None and not missed:
             msg.departure_index = int(found.sample_index)
             msg.departure_detected_at = int(found.detected_at_index)
-        self.publish(self.pub, msg)
-        if event is None:
+            for f in self.plan.of(pid, "double_departure"):
+                if first >= round(f.at_s * msg.sample_rate_hz) > found.detected_at_index:
+                    # a second, later detection in the same pass (what a flaky detector would do)
+                    msg.departure_index = round(f.at_s * msg.sample_rate_hz)
+                    msg.departure_detected_at = first
+        stamp = stamp_to_seconds(msg.header.stamp)
+        for out in self.plan.wire(pid, OutBlock(first, noisy)):
+            msg.first_index = out.first_index
+            msg.accel = out.samples
+            msg.header.stamp = seconds_to_stamp(
+                stamp + (out.first_index - first) / msg.sample_rate_hz + out.stamp_offset_s
+            )
+            self._send(self.pub, copy.deepcopy(msg))
+        if event is None or missed:
             return
+        for _ in range(2 if self.plan.of(pid, "double_departure") else 1):
+            self._publish_departure(msg, event, stamp - first / msg.sample_rate_hz)
+
+    def _publish_departure(self, msg: Any, event: Any, t0: float) -> None:
         dep = self._Departure()
-        t0 = stamp_to_seconds(msg.header.stamp) - int(msg.first_index) / msg.sample_rate_hz
         dep.header.stamp = seconds_to_stamp(t0 + event.sample_index / msg.sample_rate_hz)
         dep.header.frame_id = self.sensor_id
         dep.sensor_id = self.sensor_id
@@ -93,16 +118,50 @@ class SensorNode(ScourNode):
         dep.sample_index = event.sample_index
         dep.detected_at_index = event.detected_at_index
         dep.confidence = event.confidence
-        self.publish(self.dep_pub, dep)
+        self._send(self.dep_pub, dep)
         self.departures += 1
+        self.last_departure = f"pass {msg.pass_id} at {dep.departure_time_s:.3f} s"
         self.get_logger().info(
             f"pass {msg.pass_id}: departure at {dep.departure_time_s:.3f} s "
             f"(confidence {event.confidence:.2f})"
         )
 
+    def _send(self, pub: Any, msg: Any) -> None:
+        """Publish, but hold everything until the topic's subscribers (locator, recorder) have
+        matched, at most ``wait_for_subscribers_s``: a restarted sensor would otherwise talk into
+        the void while discovery catches up (the first life starts only when the sim saw them)."""
+        if self._held is not None:
+            self._held.append((pub, msg))
+            waited = time.monotonic() - self._started
+            if (
+                self.pub.get_subscription_count() < self.need_subscribers
+                and waited < self.wait_for_subscribers_s
+            ):
+                return
+            if waited >= self.wait_for_subscribers_s:
+                self.get_logger().warning(f"publishing without every subscriber after {waited:.1f} s")
+            held, self._held = self._held, None
+            for p, m in held:
+                self.publish(p, m)
+            return
+        self.publish(pub, msg)
+
+    def _problem(self, text: str) -> None:
+        if text not in self.problems[-20:]:
+            self.problems.append(text)
+            self.get_logger().warning(text)
+
     def on_timer(self) -> None:
-        values = {"sensor": self.sensor_id, "departures": self.departures, "noise_sigma": self.sigma}
-        values["blocks"] = self.received[self.sub.topic_name]
+        values = {
+            "sensor": self.sensor_id,
+            "blocks_in": self.received[self.sub.topic_name],
+            "blocks_out": self.published[self.pub.topic_name],
+            "departures": self.departures,
+            "last_departure": self.last_departure,
+            "noise_sigma": self.sigma,
+            "problems": len(self.problems),
+            "restarts": self.restarts,
+        }
         self.publish_diagnostics(
             1 if self.problems else 0, self.problems[-1] if self.problems else "ok", values
         )

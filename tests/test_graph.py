@@ -61,6 +61,8 @@ def test_scenarios_a_to_d_are_located_and_healthy_passes_are_not(tmp_path):
             "depths_m",
             "depth_sigma_m",
             "shifts_percent",
+            "sensors_used",
+            "confidence",
             "stamp",
         }
         assert set(a["shifts_percent"]) == {"M1", "M4", "M5", "M6"}
@@ -107,13 +109,6 @@ def test_sigint_stops_the_graph_quickly_without_traceback(tmp_path):
     time.sleep(0.5)
     ps = subprocess.run(["pgrep", "-f", str(tmp_path / "logs")], capture_output=True, text=True)
     assert ps.stdout.strip() == ""
-
-
-def test_a_failing_node_fails_the_run_and_is_named(tmp_path):
-    r, _ = run(tmp_path, "graph_short.yaml", "--params", str(DATA / "params_bad_locator.yaml"), timeout=300)
-    assert r.returncode == 1
-    assert "scour_locator" in r.stderr and "failed" in r.stderr
-    assert "method = 'bogus'" in (tmp_path / "logs" / "scour_locator.log").read_text()
 
 
 def test_bad_scenario_is_refused_before_anything_starts(tmp_path):

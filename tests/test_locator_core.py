@@ -59,13 +59,16 @@ def test_identify_rejects_bad_input():
 
 
 def test_sensor_buffer_flags_gaps_duplicates_and_nan():
+    x = np.random.default_rng(0).normal(size=500)
     b = SensorBuffer(FS)
-    b.add(0, np.ones(100))
-    b.add(100, np.ones(100))
-    b.add(100, np.ones(100))
-    assert b.problems == ["duplicate block at sample 100"]
-    assert b.window(50, 100).sum() == 100 and b.end_index == 200
-    b.add(300, np.ones(100))
+    b.add(0, x[:100])
+    b.add(100, x[100:200])
+    b.add(100, x[100:200])  # identical: repaired exactly
+    assert b.problems == [] and b.notes == ["duplicate block at sample 100 (identical, dropped)"]
+    b.add(100, x[100:200] + 1.0)  # differs: which one is true is unknown
+    assert b.problems == ["duplicate block at sample 100 (differs)"]
+    assert np.array_equal(b.window(50, 100), x[50:150]) and b.end_index == 200
+    b.add(300, x[300:400])
     with pytest.raises(WindowError, match="gap: sample 200"):
         b.window(150, 200)
     b.add(400, np.array([1.0, np.nan]))

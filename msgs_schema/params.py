@@ -1,0 +1,163 @@
+"""Every node's ROS parameters — name, type, default, allowed range, meaning — in one table.
+
+Nodes declare their parameters from it (``declare``), and ``scourwatch run`` validates a params
+file against it before anything starts (``validate_params_file``): an unknown node or key, a wrong
+type or an out-of-range value is one clear message naming the field, never a node that dies later.
+Pure Python: no rclpy import at module level.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+
+class ParamError(ValueError):
+    """A parameter (file) that cannot be used; the message names the field."""
+
+
+@dataclass(frozen=True)
+class Param:
+    default: Any
+    doc: str
+    low: float | None = None
+    high: float | None = None
+    choices: tuple[str, ...] = ()
+
+    def check(self, field: str, value: Any) -> Any:
+        """``value`` converted to the default's type, or ParamError naming ``field``."""
+        kind = type(self.default)
+        if kind is float and isinstance(value, int) and not isinstance(value, bool):
+            value = float(value)
+        if isinstance(value, bool) != (kind is bool) or not isinstance(value, kind):
+            raise ParamError(f"{field} = {value!r}: must be {kind.__name__}")
+        if isinstance(value, float) and not math.isfinite(value):
+            raise ParamError(f"{field} = {value}: must be finite")
+        if self.low is not None and value < self.low:
+            raise ParamError(f"{field} = {value}: must be ≥ {self.low:g}")
+        if self.high is not None and value > self.high:
+            raise ParamError(f"{field} = {value}: must be ≤ {self.high:g}")
+        if self.choices and value not in self.choices:
+            raise ParamError(f"{field} = {value!r}: choose one of {', '.join(self.choices)}")
+        return value
+
+
+_COMMON = {
+    "stats_file": Param("", "write per-topic message counts here at exit"),
+    "use_sim_time": Param(False, "ROS time from /clock"),
+}
+
+NODES: dict[str, dict[str, Param]] = {
+    "scour_sim": {
+        "scenario_file": Param("", "scenario YAML (see scenarios/default.yaml)"),
+        "bridge_config": Param("", "bridge model YAML; empty = SPEC defaults"),
+        "block_size": Param(250, "samples per published block", 1, 100_000),
+        "realtime_factor": Param(40.0, "publish at most this × real time (0 = no limit)", 0.0),
+        "wait_for_subscribers_s": Param(60.0, "give up if the graph is not up by then, s", 0.0),
+        "subscribers_per_raw_topic": Param(1, "sensor nodes + recorders to wait for on raw topics", 0),
+        "subscribers_per_sensor_topic": Param(1, "locators + recorders to wait for on sensor topics", 0),
+    },
+    "scour_sensor": {
+        "sensor_id": Param("S1", "S1..S4", choices=("S1", "S2", "S3", "S4")),
+        "snr": Param(10.0, "power SNR against the reference pass (sensor_nodes.noise)", 1e-6, 1e12),
+        "seed": Param(0, "seed of this sensor's noise", 0),
+        "reference_dt": Param(0.001, "dt of the reference pass that calibrates the SNR, s", 1e-5, 0.01),
+        "faults": Param("", "fault injection for tests: JSON list (sensor_nodes.faults)"),
+        "stuck_samples": Param(50, "this many identical samples in a row = a stuck channel", 3),
+        "subscribers": Param(0, "hold output until this many subscribers matched (0: never wait)", 0),
+        "wait_for_subscribers_s": Param(10.0, "…at most this long, s", 0.0),
+    },
+    "scour_locator": {
+        "baseline_passes": Param(3, "healthy passes that make the baseline", 2),
+        "window_s": Param(32.0, "free vibration taken after each departure, s", 2.0, 600.0),
+        "method": Param("pencil", "pencil (parametric) or fft", choices=("pencil", "fft")),
+        "false_alarm_rate": Param(
+            0.001, "target probability that a healthy pass alarms; sets the threshold", 1e-12, 0.499
+        ),
+        "persist": Param(1, "consecutive alarming passes before an alert", 1, 100),
+        "baseline_file": Param("", "load the baseline from here if it exists"),
+        "save_baseline_file": Param("", "save the baseline here once learnt"),
+        "departure_grace_s": Param(2.0, "wait this long for the other sensors' departures, s", 0.0, 60.0),
+        "offline_after_s": Param(
+            5.0, "a sensor silent this long (wall clock) while others talk is offline, s", 0.5, 3600.0
+        ),
+        "stuck_samples": Param(50, "this many identical samples in a row = a stuck channel", 3),
+    },
+    "scour_record": {
+        "bag": Param("", "bag folder to create (must not exist or be empty)"),
+        "discovery_period_s": Param(0.2, "how often to look for new topics, s", 0.01, 60.0),
+        "chunk_size": Param(256 * 1024, "MCAP chunk size, bytes", 1024, 1 << 30),
+    },
+    "scour_replay": {},
+}
+
+
+def kind_of(node_name: str) -> str | None:
+    """The table entry of a node name as the launcher sets it (``scour_sensor_S2`` → scour_sensor)."""
+    if node_name in NODES:
+        return node_name
+    if node_name.startswith("scour_sensor_"):
+        return "scour_sensor"
+    return None
+
+
+def declare(node: Any, kind: str) -> dict[str, Any]:
+    """Declare the node's parameters from the table and return their checked values (ParamError
+    naming ``node.parameter`` for a bad one)."""
+    from rcl_interfaces.msg import ParameterDescriptor
+
+    values = {}
+    for name, spec in NODES[kind].items():
+        node.declare_parameter(name, spec.default, ParameterDescriptor(description=spec.doc))
+        values[name] = spec.check(f"{node.get_name()}.{name}", node.get_parameter(name).value)
+    return values
+
+
+def validate_params(data: Any, where: str = "params") -> None:
+    """A ROS params document (``node: {ros__parameters: {...}}``) against the table."""
+    if data is None:
+        return
+    if not isinstance(data, dict):
+        raise ParamError(f"{where}: expected a mapping of node names")
+    for node_name, body in data.items():
+        kind = "*" if node_name in ("/**", "**") else kind_of(str(node_name))
+        if kind is None:
+            raise ParamError(
+                f"{where}: {node_name}: unknown node "
+                f"(known: {', '.join(sorted(NODES))}, scour_sensor_S1..S4, /**)"
+            )
+        if not isinstance(body, dict) or set(body) - {"ros__parameters"}:
+            raise ParamError(f"{where}: {node_name}: expected one key, ros__parameters")
+        params = body.get("ros__parameters") or {}
+        if not isinstance(params, dict):
+            raise ParamError(f"{where}: {node_name}.ros__parameters: expected a mapping")
+        for key, value in params.items():
+            field = f"{node_name}.{key}"
+            if kind == "*":
+                specs = [NODES[k][key] for k in NODES if key in NODES[k]] + (
+                    [_COMMON[key]] if key in _COMMON else []
+                )
+                if not specs:
+                    raise ParamError(f"{where}: {field}: unknown parameter for every node")
+                for spec in specs:
+                    spec.check(f"{where}: {field}", value)
+                continue
+            found = NODES[kind].get(key) or _COMMON.get(key)
+            if found is None:
+                known = ", ".join(sorted(NODES[kind]))
+                raise ParamError(f"{where}: {field}: unknown parameter (known: {known})")
+            found.check(f"{where}: {field}", value)
+
+
+def validate_params_file(path: str | Path) -> None:
+    try:
+        data = yaml.safe_load(Path(path).read_text())
+    except OSError as exc:
+        raise ParamError(f"{path}: cannot read: {exc.strerror}") from None
+    except yaml.YAMLError as exc:
+        raise ParamError(f"{path}: not valid YAML: {exc}") from None
+    validate_params(data, str(path))

@@ -1,4 +1,0 @@
-scour_locator:
-  ros__parameters:
-    window_s: 6.0
-    method: bogus

@@ -1,0 +1,126 @@
+"""Issue 7 on the real process graph: injected sensor faults, a crashing node, bad parameter files."""
+
+import glob
+import json
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from tests.test_graph import DATA, SCOURWATCH, domain, env, run
+
+pytest.importorskip("rclpy", reason="ROS 2 (make install) is needed for graph tests")
+pytest.importorskip("scour_msgs", reason="scour_msgs is built by make install")
+
+
+def bag_messages(bag: Path, topic: str) -> list:
+    from mcap_ros2.reader import read_ros2_messages
+
+    return [m.ros_msg for m in read_ros2_messages(glob.glob(str(bag / "*.mcap"))[0], topics=[topic])]
+
+
+def test_injected_faults_are_named_repaired_or_skipped_and_raise_no_false_alarm(tmp_path):
+    """graph_faults.yaml: a gap, a NaN, a stuck and a clipped channel, a clock jump (healthy passes
+    3-4); blocks out of order, a duplicate, a missed and a doubled departure (pier scour, pass 5);
+    a sensor that crashes (pass 6). Outcome: one alert, pass 5 at the pier; every unrepairable
+    fault named in its window's reason; the repaired ones noted; the crashed sensor restarted and
+    reported offline meanwhile; every sensor and the locator on /diagnostics with their counts."""
+    bag = tmp_path / "bag"
+    r, alerts = run(
+        tmp_path, "graph_faults.yaml", "--params", str(DATA / "params_faults.yaml"), "--bag", str(bag)
+    )
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert [(a["pass"], a["location"]) for a in alerts] == [(5, "pier")], alerts
+    assert alerts[0]["depths_m"]["pier"] == pytest.approx(5.0, abs=0.25)
+    assert alerts[0]["sensors_used"] == ["S1", "S2", "S3", "S4"]
+    assert "scour_sensor_S2 exited with status 3; restart 1/3" in r.stderr
+    assert "11/11 passes processed" in r.stdout
+
+    reasons = {m.pass_id: (m.window_ok, m.reason) for m in bag_messages(bag, "/scour/modes")}
+    assert all(reasons[p] == (True, "learning baseline") for p in (0, 1, 2))
+    assert reasons[5] == (True, "")  # its faults were all repairable
+    bad3, bad4 = reasons[3][1], reasons[4][1]
+    assert "S1: gap: sample 9000 missing" in bad3 and "S2: non-finite sample 9500" in bad3
+    assert "S2: clock jump of +0.500 s at sample 12000" in bad4
+    assert "S3: stuck channel: 2000 identical samples from sample 12000" in bad4
+    assert "S4: clipped at" in bad4
+    assert "S2:" in reasons[6][1] and not reasons[6][0]  # the crash left a gap
+
+    log = (tmp_path / "logs" / "scour_locator.log").read_text()
+    for note in (
+        "pass 5: S1: out-of-order block at sample 8000 (placed by index)",
+        "pass 5: S1: duplicate block at sample 10000 (identical, dropped)",
+        "pass 5: S4: departure reported twice (de-duplicated)",
+        "pass 5: S4: second departure at sample 12000 ignored",
+        "S2 offline (no data for",
+        "S2 back online",
+    ):
+        assert note in log, note
+    assert "Traceback" not in "".join(p.read_text() for p in (tmp_path / "logs").glob("*.log"))
+
+    diag = {}
+    for arr in bag_messages(bag, "/diagnostics"):
+        for st in arr.status:
+            diag.setdefault(st.name, []).append({kv.key: kv.value for kv in st.values} | {"_msg": st.message})
+    loc = diag["scour_locator"][-1]
+    assert {
+        "windows",
+        "windows_with_problems",
+        "baseline",
+        "offline",
+        "S1_blocks",
+        "S1_last_departure",
+    } <= set(loc)
+    assert loc["baseline"] == "ready" and int(loc["windows_with_problems"]) >= 3  # 3, 4, 6 at least
+    assert any(d["offline"] == "S2" for d in diag["scour_locator"])
+    for s in ("S1", "S3", "S4"):
+        last = diag[f"scour_sensor_{s}"][-1]
+        assert {"blocks_in", "blocks_out", "departures", "last_departure", "restarts"} <= set(last)
+    assert any("stuck channel" in d["_msg"] for d in diag["scour_sensor_S3"])
+    assert any("clipped" in d["_msg"] for d in diag["scour_sensor_S4"])
+    assert any(d["restarts"] == "1" for d in diag["scour_sensor_S2"])
+
+    # The bag holds every message each node's lives published (the crashed life's own black box).
+    stats = [json.loads(p.read_text()) for p in (tmp_path / "stats").glob("*.json")]
+    published: dict[str, int] = {}
+    for st in stats:
+        for topic, n in st["published"].items():
+            published[topic] = published.get(topic, 0) + n
+    for topic, n in published.items():
+        if topic != "/diagnostics":  # the recorder's own last status is written after it stops
+            assert len(bag_messages(bag, topic)) == n, topic
+
+
+def test_bad_params_file_is_refused_before_anything_starts(tmp_path):
+    bag, logs = tmp_path / "bag", tmp_path / "logs"
+    for text, field in [
+        ("scour_locator:\n  ros__parameters:\n    method: bogus\n", "scour_locator.method = 'bogus'"),
+        ("scour_locator:\n  ros__parameters:\n    persit: 2\n", "scour_locator.persit: unknown parameter"),
+        ("scour_sensor_S1:\n  ros__parameters:\n    snr: fast\n", "scour_sensor_S1.snr = 'fast'"),
+    ]:
+        bad = tmp_path / "bad.yaml"
+        bad.write_text(text)
+        r = subprocess.run(
+            [*SCOURWATCH, "run", "--scenario", str(DATA / "graph_short.yaml"), "--params", str(bad),
+             "--bag", str(bag), "--log-dir", str(logs), "--domain-id", domain()],
+            capture_output=True, text=True, env=env(), timeout=60,
+        )  # fmt: skip
+        assert r.returncode == 2 and field in r.stderr and r.stderr.count("\n") == 1, r.stderr
+        assert not bag.exists() and not logs.exists()  # nothing started, no partial bag
+
+
+def test_a_node_out_of_restarts_fails_the_run_and_is_named(tmp_path):
+    """A locator that cannot start (its baseline file is corrupt) is restarted twice with back-off,
+    then the run exits 1 naming it."""
+    corrupt = tmp_path / "baseline.json"
+    corrupt.write_text("{not json")
+    params = tmp_path / "params.yaml"
+    params.write_text(
+        f"scour_locator:\n  ros__parameters:\n    window_s: 6.0\n    baseline_file: {corrupt}\n"
+    )
+    r, _ = run(tmp_path, "graph_short.yaml", "--params", str(params), "--max-restarts", "2", timeout=300)
+    assert r.returncode == 1, r.stdout + r.stderr
+    assert "scour_locator exited with status 1; restart 1/2 in 0.5 s" in r.stderr
+    assert "restart 2/2 in 1 s" in r.stderr
+    assert "node(s) failed: scour_locator" in r.stderr
+    assert (tmp_path / "logs" / "scour_locator.log").read_text().count("fatal") == 3
