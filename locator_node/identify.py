@@ -170,6 +170,7 @@ def fft_peak(
         denom = a - 2 * b + c
         if denom < 0:  # the vertex of a peak lies within half a bin of its top bin (else: flat top)
             freq += float(np.clip(0.5 * (a - c) / denom, -0.5, 0.5)) * (f[1] - f[0])
+            freq = float(np.clip(freq, *band_hz))  # coarse bins: the vertex may sit past the band edge
     quality = float(spec[k] ** 2 / max(np.sum(spec[sel] ** 2), 1e-300))
     return ModeEstimate(freq, float("nan"), quality, "fft")
 

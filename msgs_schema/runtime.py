@@ -6,14 +6,30 @@ import os
 import signal
 import sys
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+LOCALHOST_PROFILE = Path(__file__).with_name("fastdds_localhost.xml")
+"""Fast DDS profile: shared memory + UDP on 127.0.0.1 only."""
+
 
 def localhost_defaults(env: dict[str, str] | None = None, domain_id: int | None = None) -> dict[str, str]:
-    """DDS stays on this host unless the user explicitly set otherwise (DEVELOPERS.md network rule)."""
+    """DDS stays on this host unless the user explicitly set otherwise (DEVELOPERS.md network rule).
+
+    Range LOCALHOST (or unset) is implemented by the Fast DDS profile ``LOCALHOST_PROFILE``, with
+    the rmw's own range left at SYSTEM_DEFAULT: the rmw's LOCALHOST mode still opens two UDP
+    sockets on 0.0.0.0 and the host's address (seen with ``ss``), the profile binds every socket
+    to 127.0.0.1 and joins discovery multicast on lo alone. A user's own profile file or range
+    (SUBNET for several hosts, say) is left as it is.
+    """
     env = dict(os.environ if env is None else env)
+    own_profile = env.get("FASTRTPS_DEFAULT_PROFILES_FILE") or env.get("FASTDDS_DEFAULT_PROFILES_FILE")
+    if env.get("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST") in ("", "LOCALHOST") and not own_profile:
+        env["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(LOCALHOST_PROFILE)
+        env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "SYSTEM_DEFAULT"
+        env.pop("ROS_LOCALHOST_ONLY", None)
     env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     if domain_id is not None:
         env["ROS_DOMAIN_ID"] = str(domain_id)
@@ -38,8 +54,7 @@ def _interrupt(signum: int, frame: Any) -> None:
 
 def spin_node(make_node: Callable[[], Any], args: Sequence[str] | None = None, spin: bool = True) -> int:
     """Init rclpy, build the node, spin until SIGINT or shutdown, tear down without a traceback."""
-    for k, v in localhost_defaults().items():
-        os.environ.setdefault(k, v)
+    os.environ.update(localhost_defaults())
     import rclpy
     from rclpy.executors import ExternalShutdownException
     from rclpy.signals import SignalHandlerOptions

@@ -210,6 +210,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     if result.interrupted:
         print("scourwatch run: interrupted; every node stopped", file=sys.stderr)
         return 130
+    if result.recording_error:
+        print(f"scourwatch run: the recording stopped early: {result.recording_error}", file=sys.stderr)
+        return 1
     if result.failed:
         print(
             f"scourwatch run: node(s) failed: {', '.join(result.failed)} (logs in {args.log_dir})",

@@ -82,6 +82,8 @@ class RunResult:
     wall_s: float = 0.0
     stats: dict[str, Any] = field(default_factory=dict)
     cpu_s: dict[str, float] = field(default_factory=dict)
+    recording_error: str = ""
+    """What stopped the recorder early (its ERROR status on /diagnostics); '' if it did not."""
     restarts: list[dict[str, Any]] = field(default_factory=list)
     """One entry per restart: node, exit status, attempt, back-off, s since start."""
     first_block_wall: float | None = None
@@ -189,7 +191,7 @@ def run_graph(
     fails the run."""
     scenario = Scenario.from_yaml(scenario_path)
     env = localhost_defaults(domain_id=domain_id)
-    os.environ.update({k: env[k] for k in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID")})
+    os.environ.update(env)  # the launcher's own monitor node too
     log_dir.mkdir(parents=True, exist_ok=True)
     if stats_dir is not None:
         stats_dir.mkdir(parents=True, exist_ok=True)
@@ -236,6 +238,13 @@ def run_graph(
         result.windows[int(msg.pass_id)] = {"ok": bool(msg.window_ok), "reason": msg.reason}
         result.last_window_wall = time.monotonic()
 
+    def diagnostics_cb(msg: Any) -> None:
+        for st in msg.status:
+            if st.name == "scour_record" and st.level[0] >= 2 and not result.recording_error:
+                result.recording_error = st.message
+                if on_event:
+                    on_event(f"scour_record: {st.message}")
+
     def clock_cb(msg: Any) -> None:
         if result.first_block_wall is None:
             result.first_block_wall = time.monotonic()
@@ -244,6 +253,12 @@ def run_graph(
     monitor.create_subscription(ScourAlert, contract.ALERTS.name, alert_cb, q(contract.ALERTS.qos))
     monitor.create_subscription(ModalEstimates, contract.MODES.name, modes_cb, q(contract.MODES.qos))
     monitor.create_subscription(Clock, contract.CLOCK_TOPIC.name, clock_cb, q(contract.CLOCK_TOPIC.qos))
+    monitor.create_subscription(
+        contract.message_type(contract.DIAGNOSTICS.type),
+        contract.DIAGNOSTICS.name,
+        diagnostics_cb,
+        q(contract.DIAGNOSTICS.qos),
+    )
     t0 = time.monotonic()
     try:
         for n in nodes:

@@ -124,3 +124,49 @@ def test_a_node_out_of_restarts_fails_the_run_and_is_named(tmp_path):
     assert "restart 2/2 in 1 s" in r.stderr
     assert "node(s) failed: scour_locator" in r.stderr
     assert (tmp_path / "logs" / "scour_locator.log").read_text().count("fatal") == 3
+
+
+def _mount_tmpfs(path: Path, size: str) -> str | None:
+    import os
+    import shutil
+
+    if os.geteuid() != 0 or not shutil.which("mount"):
+        return "needs root and mount to make a small tmpfs"
+    path.mkdir()
+    r = subprocess.run(
+        ["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(path)], capture_output=True
+    )
+    return None if r.returncode == 0 else f"cannot mount a tmpfs here: {r.stderr.decode().strip()}"
+
+
+def test_disk_full_stops_the_recording_cleanly_and_the_bag_stays_readable(tmp_path):
+    """The bag on a 512 KiB tmpfs: the recorder stops while it can still close the bag, says so on
+    /diagnostics and the run's stderr (exit 1), the graph still processes every pass, and what was
+    written is a valid bag that rosbags reads to the end."""
+    small = tmp_path / "small"
+    reason = _mount_tmpfs(small, "512k")
+    if reason:
+        pytest.skip(reason)
+    try:
+        params = tmp_path / "params.yaml"
+        params.write_text(
+            "scour_locator:\n  ros__parameters:\n    window_s: 6.0\n"
+            "scour_record:\n  ros__parameters:\n    chunk_size: 32768\n"
+        )
+        bag = small / "bag"
+        r, alerts = run(tmp_path, "graph_short.yaml", "--params", str(params), "--bag", str(bag))
+        assert r.returncode == 1, r.stdout + r.stderr
+        assert "scour_record: write failed (ENOSPC: disk nearly full" in r.stderr
+        assert "the recording stopped early" in r.stderr
+        assert "3/3 passes processed, 1 alert(s)" in r.stdout and alerts[0]["location"] == "pier"
+        log = (tmp_path / "logs" / "scour_record.log").read_text()
+        assert "stopping the recording, the bag stays readable" in log and "Traceback" not in log
+        check = subprocess.run([*SCOURWATCH, "bag", "check", str(bag)], capture_output=True, text=True)
+        assert check.returncode == 0, check.stdout + check.stderr
+        from rosbags.rosbag2 import Reader
+
+        with Reader(bag) as reader:
+            n, expected = sum(1 for _ in reader.messages()), reader.message_count
+        assert n > 100 and n == expected
+    finally:
+        subprocess.run(["umount", str(small)], capture_output=True)

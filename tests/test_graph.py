@@ -178,3 +178,47 @@ def test_nothing_leaves_the_host(tmp_path):
         assert tx_packets("lo") - before["lo"] > 100  # the graph did talk, over loopback
     finally:
         subprocess.run(["ip", "netns", "del", ns], capture_output=True)
+
+
+def _sockets_of(pids: set[int]) -> list[str]:
+    """Local addresses of every UDP/TCP socket the processes hold (``ss``: bound or listening)."""
+    out = []
+    for flags in ("-lunpH", "-ltnpH", "-unpH", "-tnpH"):
+        text = subprocess.run(["ss", flags], capture_output=True, text=True).stdout
+        for line in text.splitlines():
+            if any(f"pid={p}," in line for p in pids):
+                out.append(line.split()[3])
+    return out
+
+
+def test_default_run_listens_on_loopback_only(tmp_path):
+    """While the default graph runs, every socket of every node is bound to 127.0.0.0/8, or is the
+    DDS discovery multicast group — and that group is joined on lo alone (/proc/net/igmp)."""
+    if not shutil.which("ss"):
+        pytest.skip("needs ss (iproute2)")
+    logs = tmp_path / "logs"
+    cmd = [*SCOURWATCH, "run", "--scenario", str(DATA / "graph_healthy.yaml"), "--domain-id", domain(),
+           "--log-dir", str(logs)]  # fmt: skip
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env())
+    try:
+        time.sleep(10.0)  # every node up and talking
+        assert p.poll() is None, p.communicate()
+        ps = subprocess.run(["pgrep", "-f", str(logs)], capture_output=True, text=True).stdout
+        pids = {p.pid, *(int(x) for x in ps.split())}
+        pids |= {int(x) for x in subprocess.run(["pgrep", "-P", str(p.pid)], capture_output=True,
+                                                  text=True).stdout.split()}  # fmt: skip
+        addrs = _sockets_of(pids)
+        assert len(pids) >= 7 and len(addrs) > 20, (pids, addrs)
+        for a in addrs:
+            host = a.rsplit(":", 1)[0].strip("[]")
+            assert host.startswith("127.") or host.startswith("239.255."), a
+        igmp = Path("/proc/net/igmp").read_text().splitlines()
+        device = ""
+        for line in igmp[1:]:
+            if not line.startswith("\t"):
+                device = line.split()[1]
+            elif line.split()[0] == "0100FFEF":  # 239.255.0.1, little-endian hex
+                assert device == "lo", igmp
+    finally:
+        p.send_signal(signal.SIGINT)
+        p.communicate(timeout=30)

@@ -95,6 +95,7 @@ class Recorder(ScourNode):
             self.failed = f"write failed ({errno.errorcode.get(exc.errno or 0, exc.errno)}: {exc.strerror})"
             self.get_logger().error(f"{self.failed}; stopping the recording, the bag stays readable")
             self._close()
+            self._diagnose()  # say so at once, not at the next tick
 
     def _diagnose(self) -> None:
         level = 2 if self.failed else 0

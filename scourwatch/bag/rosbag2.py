@@ -9,9 +9,11 @@ the complete ones.
 
 from __future__ import annotations
 
+import errno
 import csv
 import io
 import json
+import os
 import struct
 import zlib
 from collections import defaultdict
@@ -63,10 +65,25 @@ class _Topic:
     count: int = 0
 
 
-class BagWriter:
-    """Writes one rosbag2 folder. ``add_topic`` once per topic, then ``write`` raw CDR bytes."""
+class DiskFull(OSError):
+    """The bag's filesystem has less free space than the writer keeps in reserve."""
 
-    def __init__(self, folder: str | Path, chunk_size: int = 256 * 1024, overwrite: bool = False) -> None:
+
+class BagWriter:
+    """Writes one rosbag2 folder. ``add_topic`` once per topic, then ``write`` raw CDR bytes.
+
+    The writer stops (``DiskFull``) while the filesystem still has ``reserve_bytes`` free — room
+    for the chunk in memory and the summary — so that a full disk leaves a closed, valid bag
+    rather than a torn one.
+    """
+
+    def __init__(
+        self,
+        folder: str | Path,
+        chunk_size: int = 256 * 1024,
+        overwrite: bool = False,
+        reserve_bytes: int | None = None,
+    ) -> None:
         from mcap.writer import CompressionType, Writer
 
         self.folder = Path(folder)
@@ -86,6 +103,12 @@ class BagWriter:
         self.first_ns: int | None = None
         self.last_ns: int | None = None
         self.closed = False
+        self._final_size = 0
+        self.reserve_bytes = reserve_bytes if reserve_bytes is not None else 2 * chunk_size + 256 * 1024
+
+    def free_bytes(self) -> int:
+        st = os.statvfs(self.folder)
+        return st.f_bavail * st.f_frsize
 
     def add_topic(
         self, name: str, type_name: str, definition: str, qos: list[dict[str, Any]], type_hash: str = ""
@@ -108,6 +131,12 @@ class BagWriter:
         self.topics[name] = _Topic(name, type_name, cid, qos, type_hash)
 
     def write(self, topic: str, data: bytes, log_time_ns: int, publish_time_ns: int | None = None) -> None:
+        free = self.free_bytes()
+        if free < self.reserve_bytes + len(data):
+            raise DiskFull(
+                errno.ENOSPC,
+                f"disk nearly full: {free} bytes free, {self.reserve_bytes} kept to close the bag",
+            )
         t = self.topics[topic]
         self._writer.add_message(
             channel_id=t.channel_id,
@@ -123,12 +152,13 @@ class BagWriter:
 
     @property
     def size_bytes(self) -> int:
-        return self._file.tell()
+        return self._final_size if self._file.closed else self._file.tell()
 
     def close(self) -> None:
         if self.closed:
             return
         self._writer.finish()
+        self._final_size = self._file.tell()
         self._file.close()
         write_metadata(self.folder, [self.mcap_name], self._topic_rows(), self.first_ns, self.last_ns)
         self.closed = True
