@@ -9,8 +9,8 @@ the complete ones.
 
 from __future__ import annotations
 
-import errno
 import csv
+import errno
 import io
 import json
 import os
