@@ -9,7 +9,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export ROS_DOMAIN_ID ?= 42
 export MPLBACKEND ?= Agg
 
-.PHONY: install test demo lint bench study sample-bag clean
+.PHONY: install test test-net demo lint bench study soak sample-bag clean
 
 install: $(STAMP)
 	@$(PY) -m msgs_schema.build_interfaces
@@ -24,6 +24,10 @@ $(STAMP): pyproject.toml
 
 test: install
 	$(PY) -m pytest -q
+
+# Issue 7's multi-host tests: network namespaces joined by an impairing relay (root, /dev/net/tun).
+test-net: install
+	$(PY) -m pytest -q -rs -m net tests/test_net.py
 
 lint: install
 	$(VENV)/bin/ruff check .
@@ -45,6 +49,12 @@ PASSES ?= 1000
 SEED   ?= 1
 study: install
 	$(VENV)/bin/scourwatch study --passes $(PASSES) --seed $(SEED) --out out/study
+
+# Issue 7's fault soak: 20 passes of a healthy bridge with seeded random sensor faults, checked.
+SOAK_SEED ?= 1
+soak: install
+	rm -rf out/soak
+	$(VENV)/bin/scourwatch soak --passes 20 --seed $(SOAK_SEED) --out out/soak
 
 sample-bag: install
 	rm -rf bags/sample

@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shlex
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -147,6 +148,77 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_soak(args: argparse.Namespace) -> int:
+    """A seeded random-fault soak on a healthy bridge, checked: no false alarm, every crash
+    restarted, every published message in the bag."""
+    import yaml
+
+    from scour_sim_node.config import Scenario
+    from scourwatch.bag.rosbag2 import info as bag_info
+    from scourwatch.launch import run_graph
+    from scourwatch.soak import published_totals, soak_scenario, verdict
+
+    if not 0 <= args.domain_id <= 101:
+        raise UsageError(f"--domain-id {args.domain_id}: must be 0–101")
+    try:
+        doc = soak_scenario(args.passes, args.seed)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    out = Path(args.out)
+    if out.exists() and any(out.iterdir()):
+        raise UsageError(f"--out {out}: exists and is not empty")
+    out.mkdir(parents=True, exist_ok=True)
+    scenario_path = out / "scenario.yaml"
+    scenario_path.write_text(yaml.safe_dump(doc, sort_keys=False))
+    params = out / "params.yaml"
+    params.write_text(
+        "scour_sim:\n  ros__parameters:\n    realtime_factor: 10.0\n"
+        "scour_locator:\n  ros__parameters:\n    window_s: 6.0\n    offline_after_s: 3.0\n"
+    )
+    scenario = Scenario.from_yaml(scenario_path)
+    crashes = sum(f["kind"] == "crash" for f in doc["faults"])
+    print(
+        f"scourwatch soak: {len(scenario.passes)} passes, {len(doc['faults'])} faults "
+        f"({crashes} crashes), seed {args.seed}, in {out}",
+        flush=True,
+    )
+
+    def on_event(text: str) -> None:
+        print(f"scourwatch soak: {text}", file=sys.stderr, flush=True)
+
+    result = run_graph(
+        scenario_path, params, args.domain_id, out / "logs", out / "stats", None, None,
+        bag=out / "bag", on_event=on_event,
+    )  # fmt: skip
+    recorded = {t.name: t.count for t in bag_info(out / "bag").topics}
+    problems = verdict(
+        result.alerts, crashes, len(result.restarts), result.failed, published_totals(result.stats), recorded
+    )
+    if result.recording_error:
+        problems.append(f"recording stopped: {result.recording_error}")
+    if len(result.windows) < len(scenario.passes):
+        problems.append(f"{len(result.windows)}/{len(scenario.passes)} passes processed")
+    report = {
+        "passes": len(scenario.passes),
+        "faults": doc["faults"],
+        "alerts": result.alerts,
+        "restarts": result.restarts,
+        "windows_not_used": sorted(p for p, w in result.windows.items() if not w["ok"]),
+        "messages_in_bag": sum(recorded.values()),
+        "problems": problems,
+        "wall_s": round(result.wall_s, 1),
+    }
+    (out / "soak.json").write_text(json.dumps(report, indent=1))
+    print(
+        f"done in {result.wall_s:.1f} s: {len(result.alerts)} alert(s), {len(result.restarts)} restart(s), "
+        f"{len(report['windows_not_used'])} window(s) not used, "
+        f"{report['messages_in_bag']} messages in the bag"
+    )
+    for p in problems:
+        print(f"scourwatch soak: FAIL: {p}", file=sys.stderr)
+    return 1 if problems else 0
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     from scour_sim_node.config import Scenario
     from scourwatch.launch import format_alert, run_graph
@@ -186,10 +258,20 @@ def cmd_run(args: argparse.Namespace) -> int:
     def on_event(text: str) -> None:
         print(f"scourwatch run: {text}", file=sys.stderr, flush=True)
 
-    result = run_graph(
-        scenario_path, params, args.domain_id, Path(args.log_dir), stats_dir, on_alert, args.timeout,
-        bag=bag, replay=replay, rate=args.rate, max_restarts=args.max_restarts, on_event=on_event,
-    )  # fmt: skip
+    wrappers = {}
+    for item in args.wrap or []:
+        name, sep, prefix = item.partition("=")
+        if not sep or not name or not prefix.strip():
+            raise UsageError(f"--wrap {item!r}: expected NODE=COMMAND, e.g. scour_sensor_S1='ssh host1'")
+        wrappers[name] = shlex.split(prefix)
+    try:
+        result = run_graph(
+            scenario_path, params, args.domain_id, Path(args.log_dir), stats_dir, on_alert, args.timeout,
+            bag=bag, replay=replay, rate=args.rate, max_restarts=args.max_restarts, on_event=on_event,
+            wrappers=wrappers,
+        )  # fmt: skip
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
     if bag is not None:
         print(f"bag: {bag}")
     if args.alerts_json:
@@ -338,6 +420,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--alerts-json", metavar="OUT", help="write the alerts as a JSON list")
     p.add_argument("--params", metavar="FILE", help="ROS parameters YAML for the nodes (config/params.yaml)")
     p.add_argument(
+        "--wrap", action="append", metavar="NODE=COMMAND",
+        help="start NODE under COMMAND (another host: 'ssh h1 env …', a namespace: 'ip netns exec h1')",
+    )  # fmt: skip
+    p.add_argument(
         "--max-restarts", type=int, default=3, metavar="N",
         help="restart a sensor or the locator that dies up to N times (back-off 0.5 s × 2^attempt)",
     )  # fmt: skip
@@ -351,6 +437,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--replay", metavar="BAG", help="feed the raw sensor topics of BAG instead of simulating")
     p.add_argument("--rate", type=float, default=1.0, help="replay time scale (with --replay; 0 = flat out)")
     p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("soak", help="seeded random sensor faults on a healthy bridge, checked end to end")
+    p.add_argument("--passes", type=int, default=20)
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--out", default="out/soak", help="scenario, logs, stats, bag and soak.json go here")
+    p.add_argument("--domain-id", type=int, default=43)
+    p.set_defaults(func=cmd_soak)
 
     p = sub.add_parser("bag", help="inspect, check, export or recover a recorded bag")
     bag_sub = p.add_subparsers(dest="bag_command", required=True, parser_class=_Parser)

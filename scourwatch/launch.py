@@ -184,6 +184,7 @@ def run_graph(
     max_restarts: int = 3,
     backoff_s: float = 0.5,
     on_event: Any = None,
+    wrappers: dict[str, list[str]] | None = None,
 ) -> RunResult:
     """Start the graph and watch it until every pass is processed. A sensor or the locator that
     dies is restarted up to ``max_restarts`` times, after ``backoff_s`` × 2^attempt (logged, and
@@ -195,8 +196,13 @@ def run_graph(
     log_dir.mkdir(parents=True, exist_ok=True)
     if stats_dir is not None:
         stats_dir.mkdir(parents=True, exist_ok=True)
+    unknown = set(wrappers or {}) - {name for name, _ in node_commands(
+        scenario_path, scenario, params_file, stats_dir, extra_args or {}, bag, replay, rate
+    )}  # fmt: skip
+    if unknown:
+        raise ValueError(f"--wrap: no node named {', '.join(sorted(unknown))}")
     nodes = [
-        NodeProcess(name, cmd, log_dir / f"{name}.log")
+        NodeProcess(name, (wrappers or {}).get(name, []) + cmd, log_dir / f"{name}.log")
         for name, cmd in node_commands(
             scenario_path, scenario, params_file, stats_dir, extra_args or {}, bag, replay, rate
         )

@@ -170,3 +170,21 @@ def test_disk_full_stops_the_recording_cleanly_and_the_bag_stays_readable(tmp_pa
         assert n > 100 and n == expected
     finally:
         subprocess.run(["umount", str(small)], capture_output=True)
+
+
+def test_seeded_fault_soak_has_no_false_alarm_no_lost_crash_and_a_complete_bag(tmp_path):
+    """`scourwatch soak`: 20 passes of a healthy bridge, 15 random sensor faults (seed 1: every kind,
+    two crashes). It checks itself — zero alerts, every crash restarted, no node failed, every
+    message each node's lives published is in the bag — and exits 0 only if all hold."""
+    out = tmp_path / "soak"
+    r = subprocess.run(
+        [*SCOURWATCH, "soak", "--passes", "20", "--seed", "1", "--out", str(out), "--domain-id", domain()],
+        capture_output=True, text=True, env=env(), timeout=600,
+    )  # fmt: skip
+    assert r.returncode == 0, r.stdout + r.stderr
+    report = json.loads((out / "soak.json").read_text())
+    assert report["problems"] == [] and report["alerts"] == []
+    kinds = {f["kind"] for f in report["faults"]}
+    assert {"gap", "nan", "stuck", "clip", "crash", "duplicate", "out_of_order", "clock_jump"} <= kinds
+    assert len(report["restarts"]) == sum(f["kind"] == "crash" for f in report["faults"]) == 2
+    assert report["windows_not_used"]  # the faults did spoil windows, and none of them alarmed
