@@ -15,4 +15,12 @@
       <useBuiltinTransports>false</useBuiltinTransports>
     </rtps>
   </participant>
+  <!-- On a lossy link a lost sample is repaired at the writer's next heartbeat, and a reliable
+       reader delivers nothing newer until then: Fast DDS's default period (3 s) stalls the
+       streams for seconds at 5 % loss; 0.1 s keeps them flowing. -->
+  <data_writer profile_name="scourwatch_writer" is_default_profile="true">
+    <times>
+      <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+    </times>
+  </data_writer>
 </profiles>

@@ -49,8 +49,9 @@ def run_multi_host(
 def single_host(tmp_path: Path) -> list:
     alerts = tmp_path / "alerts.json"
     r = subprocess.run(
-        [*SCOURWATCH, "run", "--scenario", str(DATA / "graph_net.yaml"), "--params", str(DATA / "params_net.yaml"),
-         "--alerts-json", str(alerts), "--domain-id", domain(), "--log-dir", str(tmp_path / "logs")],
+        [*SCOURWATCH, "run", "--scenario", str(DATA / "graph_net.yaml"),
+         "--params", str(DATA / "params_net.yaml"), "--alerts-json", str(alerts), "--domain-id", domain(),
+         "--log-dir", str(tmp_path / "logs")],
         capture_output=True, text=True, timeout=600,
         env={**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"},
     )  # fmt: skip
