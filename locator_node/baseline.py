@@ -22,7 +22,9 @@ import scipy.stats
 
 
 def _physical(frequency_hz: float) -> bool:
-    return math.isfinite(frequency_hz) and 0 < frequency_hz < 1e12
+    """A structural frequency (1 µHz–1 MHz): outside it a σ bounded relative to f could square to
+    0 or inf (hypothesis found 1.7e-223 Hz)."""
+    return math.isfinite(frequency_hz) and 1e-6 <= frequency_hz <= 1e6
 
 
 def _bounded_sigma(frequency_hz: float, sigma_hz: float) -> float:

@@ -356,6 +356,7 @@ class LocatorNode(ScourNode):
         for s in contract.SENSORS:
             silent = now - self.last_wall[s] if s in self.last_wall else math.inf
             values[f"{s}_blocks"] = self.blocks[s]
+            values[f"{s}_blocks_per_s"] = f"{self.rate(s, self.blocks[s]):.1f}"
             values[f"{s}_silent_s"] = f"{silent:.1f}" if math.isfinite(silent) else "never"
             values[f"{s}_last_departure"] = self.last_departure.get(s, "none")
         if self.notes:

@@ -32,6 +32,7 @@ class ScourNode(Node):
         self.stats_file = stats
         self.published: dict[str, int] = defaultdict(int)
         self.received: dict[str, int] = defaultdict(int)
+        self._rates: dict[str, tuple[float, int]] = {}
         self.diag_pub = self.create_publisher(
             contract.message_type(contract.DIAGNOSTICS.type),
             contract.DIAGNOSTICS.name,
@@ -65,6 +66,14 @@ class ScourNode(Node):
                 self.get_logger().warning(f"{pub.topic_name}: cannot wait for acknowledgements: {exc}")
                 ok = False
         return ok
+
+    def rate(self, key: str, count: int) -> float:
+        """Per second since the last call for ``key`` (0 on the first): the message rates of
+        /diagnostics."""
+        now = time.monotonic()
+        t, c = self._rates.get(key, (now, count))
+        self._rates[key] = (now, count)
+        return (count - c) / (now - t) if now > t else 0.0
 
     def publish_diagnostics(self, level: int, message: str, values: dict[str, Any]) -> None:
         self.publish(self.diag_pub, diagnostic_array(self, level, message, values))

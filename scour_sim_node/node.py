@@ -121,7 +121,18 @@ class ScourSimNode(ScourNode):
                     if ahead > 0:
                         time.sleep(ahead)
             t_offset += p.duration_s + self.sim.dt
-            self.publish_diagnostics(0, "ok", {"passes_done": pass_id + 1})
+            blocks = sum(self.published[contract.raw(s).name] for s in self.sensors)
+            self.publish_diagnostics(
+                0,
+                "ok",
+                {
+                    "passes_done": pass_id + 1,
+                    "passes": len(self.scenario.passes),
+                    "blocks": blocks,
+                    "blocks_per_s": f"{self.rate('blocks', blocks):.1f}",
+                    "sim_time_s": f"{t_offset:.3f}",
+                },
+            )
         blocks = sum(self.published[contract.raw(s).name] for s in self.sensors)
         self.get_logger().info(f"scenario done: {blocks} blocks published")
         if not self.wait_for_delivery([*self.raw_pub.values(), self.clock_pub, self.truth_pub]):

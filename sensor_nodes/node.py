@@ -156,6 +156,7 @@ class SensorNode(ScourNode):
             "sensor": self.sensor_id,
             "blocks_in": self.received[self.sub.topic_name],
             "blocks_out": self.published[self.pub.topic_name],
+            "blocks_per_s": f"{self.rate('in', self.received[self.sub.topic_name]):.1f}",
             "departures": self.departures,
             "last_departure": self.last_departure,
             "noise_sigma": self.sigma,

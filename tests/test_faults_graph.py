@@ -69,16 +69,23 @@ def test_injected_faults_are_named_repaired_or_skipped_and_raise_no_false_alarm(
         "baseline",
         "offline",
         "S1_blocks",
+        "S1_blocks_per_s",
+        "S1_silent_s",
         "S1_last_departure",
     } <= set(loc)
+    assert max(float(d["S1_blocks_per_s"]) for d in diag["scour_locator"]) > 10  # 40 blocks/s at 10×
     assert loc["baseline"] == "ready" and int(loc["windows_with_problems"]) >= 3  # 3, 4, 6 at least
     assert any(d["offline"] == "S2" for d in diag["scour_locator"])
     for s in ("S1", "S3", "S4"):
         last = diag[f"scour_sensor_{s}"][-1]
-        assert {"blocks_in", "blocks_out", "departures", "last_departure", "restarts"} <= set(last)
+        assert {"blocks_in", "blocks_out", "blocks_per_s", "departures", "last_departure", "restarts"} <= set(
+            last
+        )
     assert any("stuck channel" in d["_msg"] for d in diag["scour_sensor_S3"])
     assert any("clipped" in d["_msg"] for d in diag["scour_sensor_S4"])
     assert any(d["restarts"] == "1" for d in diag["scour_sensor_S2"])
+    assert {"passes_done", "blocks", "blocks_per_s"} <= set(diag["scour_sim"][-1])
+    assert {"messages", "messages_per_s", "bytes"} <= set(diag["scour_record"][-1])
 
     # The bag holds every message each node's lives published (the crashed life's own black box).
     stats = [json.loads(p.read_text()) for p in (tmp_path / "stats").glob("*.json")]

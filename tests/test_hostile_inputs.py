@@ -2,6 +2,7 @@
 a clear ValueError/ConfigError/WindowError — never another exception, never a NaN dressed as a number."""
 
 import math
+import os
 
 import numpy as np
 from hypothesis import HealthCheck, given, settings
@@ -16,7 +17,15 @@ from sensor_nodes.departure import DepartureDetector
 from sensor_nodes.noise import noise_sigma
 
 FS = 1000.0
-SETTINGS = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+# Derandomised (the same examples every run: a red CI is reproducible); SCOURWATCH_EXPLORE=N runs N
+# fresh random examples per property to hunt for new failures.
+_EXPLORE = int(os.environ.get("SCOURWATCH_EXPLORE", "0") or 0)
+SETTINGS = settings(
+    max_examples=_EXPLORE or 60,
+    derandomize=not _EXPLORE,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow],
+)
 hostile = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True, width=64),
     st.floats(min_value=-1e3, max_value=1e3),

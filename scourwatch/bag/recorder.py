@@ -104,6 +104,7 @@ class Recorder(ScourNode):
             self.failed or "recording",
             {
                 "messages": sum(self.received.values()),
+                "messages_per_s": f"{self.rate('messages', sum(self.received.values())):.1f}",
                 "topics": len(self.writer.topics),
                 "bytes": self.writer.size_bytes,
             },
