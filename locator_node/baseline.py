@@ -119,7 +119,11 @@ class Baseline:
         )
 
     def save(self, path: str | Path) -> None:
-        Path(path).write_text(json.dumps({"version": 2, "samples": self.samples}, indent=1))
+        """Atomically (a crash mid-write must not leave a torn baseline for the next life)."""
+        path = Path(path)
+        tmp = path.with_name(path.name + ".tmp")
+        tmp.write_text(json.dumps({"version": 2, "samples": self.samples}, indent=1))
+        tmp.replace(path)
 
     @classmethod
     def load(cls, path: str | Path) -> Baseline:

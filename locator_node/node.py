@@ -89,6 +89,7 @@ class LocatorNode(ScourNode):
         self.windows_done = 0
         self.alerts = 0
         self.last_problem = ""
+        self._started = time.monotonic()
         self.last_wall: dict[str, float] = {}
         """Sensor → monotonic time its last block arrived."""
         self.offline: set[str] = set()
@@ -329,10 +330,11 @@ class LocatorNode(ScourNode):
         talking = [s for s, t in self.last_wall.items() if now - t < self.offline_after_s]
         if talking:
             for s in contract.SENSORS:
-                silent = now - self.last_wall.get(s, -math.inf)
+                heard = s in self.last_wall
+                silent = now - self.last_wall.get(s, self._started)  # never heard: since this life began
                 if s not in self.offline and silent > self.offline_after_s:
                     self.offline.add(s)
-                    age = "no data yet" if not math.isfinite(silent) else f"no data for {silent:.1f} s"
+                    age = f"no data for {silent:.1f} s" if heard else f"no data in {silent:.1f} s since start"
                     self._note(f"{s} offline ({age}); locating with {', '.join(self.online())}")
         # A pass that no block has reached for offline_after_s is over as it stands (its last
         # departure never seen, or its sensors gone): decide it now rather than wait forever.

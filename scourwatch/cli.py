@@ -288,6 +288,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         f"{len(result.alerts)} alert(s)"
         + (f", windows not used: {bad}" if bad else "")
         + (f", {len(result.restarts)} restart(s)" if result.restarts else "")
+        + (f", lost to a restart: {result.lost_passes}" if result.lost_passes else "")
     )
     if result.interrupted:
         print("scourwatch run: interrupted; every node stopped", file=sys.stderr)

@@ -33,6 +33,8 @@ class NodeProcess:
     proc: subprocess.Popen[bytes] | None = None
     log: Any = None
     restarts: int = 0
+    restart_args: list[str] = field(default_factory=list)
+    """Appended to the command from the first restart on (the locator: reload its baseline)."""
     restart_at: float | None = None
     """Monotonic time a restart is due (None: none pending)."""
 
@@ -47,7 +49,11 @@ class NodeProcess:
             self.log = open(self.log_path, "ab" if self.restarts else "wb")
         env = {**env, "SCOURWATCH_RESTARTS": str(self.restarts)}
         self.proc = subprocess.Popen(
-            self.cmd, env=env, stdout=self.log, stderr=subprocess.STDOUT, start_new_session=True
+            self.cmd + (self.restart_args if self.restarts else []),
+            env=env,
+            stdout=self.log,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
         )
 
     def cpu_seconds(self) -> float | None:
@@ -82,6 +88,8 @@ class RunResult:
     wall_s: float = 0.0
     stats: dict[str, Any] = field(default_factory=dict)
     cpu_s: dict[str, float] = field(default_factory=dict)
+    lost_passes: list[int] = field(default_factory=list)
+    """Passes no locator life reported (their data went to one that died)."""
     recording_error: str = ""
     """What stopped the recorder early (its ERROR status on /diagnostics); '' if it did not."""
     restarts: list[dict[str, Any]] = field(default_factory=list)
@@ -201,8 +209,14 @@ def run_graph(
     )}  # fmt: skip
     if unknown:
         raise ValueError(f"--wrap: no node named {', '.join(sorted(unknown))}")
+    keep = _locator_baseline_files(params_file, log_dir)
     nodes = [
-        NodeProcess(name, (wrappers or {}).get(name, []) + cmd, log_dir / f"{name}.log")
+        NodeProcess(
+            name,
+            (wrappers or {}).get(name, []) + cmd + (keep[0] if name == "scour_locator" else []),
+            log_dir / f"{name}.log",
+            restart_args=keep[1] if name == "scour_locator" else [],
+        )
         for name, cmd in node_commands(
             scenario_path, scenario, params_file, stats_dir, extra_args or {}, bag, replay, rate
         )
@@ -305,7 +319,14 @@ def run_graph(
                         result.failed.append(n.name)
             if result.failed:
                 break
-            if len(result.windows) >= len(scenario.passes):
+            last = len(scenario.passes) - 1
+            locator_restarted = any(e["node"] == "scour_locator" for e in result.restarts)
+            if locator_restarted and last in result.windows and len(result.windows) < len(scenario.passes):
+                # Passes whose data reached only a locator that died: nobody will report them.
+                result.lost_passes = sorted(set(range(len(scenario.passes))) - set(result.windows))
+                if on_event:
+                    on_event(f"passes lost to the locator's restart: {result.lost_passes}")
+            if len(result.windows) >= len(scenario.passes) or result.lost_passes:
                 t_end = time.monotonic() + 0.5  # the last alert may trail its modal estimates
                 while time.monotonic() < t_end:
                     rclpy.spin_once(monitor, timeout_sec=0.05)
@@ -342,6 +363,28 @@ def run_graph(
             except ValueError:
                 result.stats[f.stem] = {"error": "unreadable"}
     return result
+
+
+def _locator_baseline_files(params_file: Path | None, log_dir: Path) -> tuple[list[str], list[str]]:
+    """(first-life args, restart args) so that a restarted locator reloads the baseline its first
+    life learnt, rather than learning a new one from a bridge that may be scoured by then. The
+    user's own ``baseline_file`` / ``save_baseline_file`` (params file) are respected."""
+    import yaml
+
+    user: dict[str, Any] = {}
+    if params_file is not None:
+        doc = yaml.safe_load(params_file.read_text()) or {}
+        for node in ("/**", "**", "scour_locator"):
+            user.update(((doc.get(node) or {}).get("ros__parameters")) or {})
+    if user.get("baseline_file"):
+        return [], []  # every life loads it already
+    save = user.get("save_baseline_file")
+    first: list[str] = []
+    if not save:
+        save = str((log_dir / "scour_locator.baseline.json").resolve())
+        Path(save).unlink(missing_ok=True)  # this run's own file: never a previous run's baseline
+        first = ["-p", f"save_baseline_file:={save}"]
+    return first, ["-p", f"baseline_file:={save}"]
 
 
 def _stop(nodes: list[NodeProcess], grace_s: float = 8.0) -> None:

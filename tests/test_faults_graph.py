@@ -195,3 +195,39 @@ def test_seeded_fault_soak_has_no_false_alarm_no_lost_crash_and_a_complete_bag(t
     assert {"gap", "nan", "stuck", "clip", "crash", "duplicate", "out_of_order", "clock_jump"} <= kinds
     assert len(report["restarts"]) == sum(f["kind"] == "crash" for f in report["faults"]) == 2
     assert report["windows_not_used"]  # the faults did spoil windows, and none of them alarmed
+
+
+def test_a_killed_locator_comes_back_with_its_baseline(tmp_path):
+    """SIGKILL the locator once it has learnt its baseline and decided pass 3: the launcher restarts
+    it, the new life loads the baseline its first life saved (it does not re-learn from passes that
+    could already be scoured), and the pier scour of pass 7 is still located."""
+    import os
+    import signal
+    import threading
+    import time
+
+    logs = tmp_path / "logs"
+
+    def kill_after_pass_3() -> None:
+        deadline = time.monotonic() + 300
+        while time.monotonic() < deadline:
+            log = logs / "scour_locator.log"
+            if log.exists() and "pass 3: no scour" in log.read_text(errors="replace"):
+                pid = subprocess.run(
+                    ["pgrep", "-f", f"scour-locator.*{logs}"], capture_output=True, text=True
+                )
+                for p in pid.stdout.split():
+                    os.kill(int(p), signal.SIGKILL)
+                return
+            time.sleep(0.05)
+
+    threading.Thread(target=kill_after_pass_3, daemon=True).start()
+    r, alerts = run(tmp_path, "graph_restart.yaml", "--params", str(DATA / "params_faults.yaml"))
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "scour_locator exited with status -9; restart 1/3" in r.stderr
+    log = (logs / "scour_locator.log").read_text()
+    assert "baseline learnt and saved to" in log and "baseline loaded from" in log
+    assert "learning baseline" not in log.split("baseline loaded from")[1]
+    assert [(a["pass"], a["location"]) for a in alerts] == [(7, "pier")], alerts
+    # A pass whose data went only to the dead life is reported as lost, not waited for.
+    assert "8/8 passes processed" in r.stdout or "lost to a restart" in r.stdout
