@@ -13,10 +13,9 @@ import sys
 import time
 from typing import Any
 
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from msgs_schema import contract
+from msgs_schema import contract, params
 from msgs_schema.node_base import ScourNode
 from msgs_schema.runtime import spin_node
 from scourwatch.bag.rosbag2 import BagError, BagWriter, qos_dict
@@ -28,20 +27,17 @@ SKIP = {"/rosout", "/parameter_events"}
 class Recorder(ScourNode):
     def __init__(self) -> None:
         super().__init__("scour_record")
-        d = self.declare_parameter
-        d("bag", "", ParameterDescriptor(description="bag folder to create (must not exist or be empty)"))
-        d("discovery_period_s", 0.2, ParameterDescriptor(description="how often to look for new topics"))
-        d("chunk_size", 256 * 1024, ParameterDescriptor(description="MCAP chunk size, bytes"))
-        folder = str(self.get_parameter("bag").value)
+        v = params.declare(self, "scour_record")
+        folder = v["bag"]
         if not folder:
             raise ValueError("parameter bag is required")
-        self.writer = BagWriter(folder, chunk_size=int(self.get_parameter("chunk_size").value))
+        self.writer = BagWriter(folder, chunk_size=v["chunk_size"])
         self.subs: dict[str, Any] = {}
         self.failed: str | None = None
         for t in contract.all_topics():
             self._subscribe(t.name, t.type, t.qos)
         self._discover()
-        self.create_timer(float(self.get_parameter("discovery_period_s").value), self._discover)
+        self.create_timer(v["discovery_period_s"], self._discover)
         self.create_timer(1.0, self._diagnose)
         self.get_logger().info(f"recording to {folder}")
 
