@@ -4,4 +4,4 @@ scour_sim:
 scour_locator:
   ros__parameters:
     window_s: 6.0
-    offline_after_s: 3.0
+    offline_after_s: 1.5
