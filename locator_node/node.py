@@ -208,6 +208,8 @@ class LocatorNode(ScourNode):
                 problems.append(f"{s}: {exc}")
         for pid in [k for k in self.passes if k < pass_id - 2]:
             del self.passes[pid]
+        for key in [k for k in self.departure_reports if k[1] < pass_id - 2]:
+            del self.departure_reports[key]
         # The decision runs on one worker thread, in pass order: identification and the first
         # FE inversion take seconds, and the executor must keep taking blocks, timing sensors
         # out and publishing diagnostics meanwhile.

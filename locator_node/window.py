@@ -33,9 +33,12 @@ def _runs(x: NDArray[np.float64]) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
 
 def longest_run(x: NDArray[np.float64]) -> tuple[int, int]:
     """(length, start) of the longest run of identical consecutive samples."""
-    if x.size == 0:
+    return _longest(*_runs(x))
+
+
+def _longest(starts: NDArray[np.intp], lengths: NDArray[np.intp]) -> tuple[int, int]:
+    if lengths.size == 0:
         return 0, 0
-    starts, lengths = _runs(x)
     k = int(np.argmax(lengths))
     return int(lengths[k]), int(starts[k])
 
@@ -50,12 +53,13 @@ def sample_problem(x: NDArray[np.float64], first_index: int = 0, stuck_samples: 
     starts, lengths = _runs(x)
     flat = lengths >= 2
     if np.count_nonzero(flat) >= CLIP_SAMPLES:
-        levels, counts = np.unique(np.abs(x[starts[flat]]), return_counts=True)
+        flat_levels = np.abs(x[starts[flat]])
+        levels, counts = np.unique(flat_levels, return_counts=True)
         k = int(np.argmax(counts))
         if counts[k] >= CLIP_SAMPLES:
-            hit = int(starts[flat][np.abs(x[starts[flat]]) == levels[k]][0]) + first_index
+            hit = int(starts[flat][flat_levels == levels[k]][0]) + first_index
             return f"clipped at ±{levels[k]:.4g}: {counts[k]} runs at the limit from sample {hit}"
-    run, at = longest_run(x)
+    run, at = _longest(starts, lengths)
     if run >= stuck_samples:
         return f"stuck channel: {run} identical samples from sample {at + first_index}"
     return ""

@@ -153,11 +153,15 @@ def validate_params(data: Any, where: str = "params") -> None:
             found.check(f"{where}: {field}", value)
 
 
-def validate_params_file(path: str | Path) -> None:
+def read_params_file(path: str | Path) -> Any:
+    """The params document as YAML gives it (ParamError if unreadable)."""
     try:
-        data = yaml.safe_load(Path(path).read_text())
+        return yaml.safe_load(Path(path).read_text())
     except OSError as exc:
         raise ParamError(f"{path}: cannot read: {exc.strerror}") from None
     except yaml.YAMLError as exc:
         raise ParamError(f"{path}: not valid YAML: {exc}") from None
-    validate_params(data, str(path))
+
+
+def validate_params_file(path: str | Path) -> None:
+    validate_params(read_params_file(path), str(path))

@@ -204,9 +204,10 @@ def run_graph(
     log_dir.mkdir(parents=True, exist_ok=True)
     if stats_dir is not None:
         stats_dir.mkdir(parents=True, exist_ok=True)
-    unknown = set(wrappers or {}) - {name for name, _ in node_commands(
+    commands = node_commands(
         scenario_path, scenario, params_file, stats_dir, extra_args or {}, bag, replay, rate
-    )}  # fmt: skip
+    )
+    unknown = set(wrappers or {}) - {name for name, _ in commands}
     if unknown:
         raise ValueError(f"--wrap: no node named {', '.join(sorted(unknown))}")
     keep = _locator_baseline_files(params_file, log_dir)
@@ -217,9 +218,7 @@ def run_graph(
             log_dir / f"{name}.log",
             restart_args=keep[1] if name == "scour_locator" else [],
         )
-        for name, cmd in node_commands(
-            scenario_path, scenario, params_file, stats_dir, extra_args or {}, bag, replay, rate
-        )
+        for name, cmd in commands
     ]
     simulated = sum(
         100.0 / (p.speed_kmh / 3.6) + 60.0 / (p.speed_kmh / 3.6) + scenario.free_vibration_s
@@ -369,11 +368,11 @@ def _locator_baseline_files(params_file: Path | None, log_dir: Path) -> tuple[li
     """(first-life args, restart args) so that a restarted locator reloads the baseline its first
     life learnt, rather than learning a new one from a bridge that may be scoured by then. The
     user's own ``baseline_file`` / ``save_baseline_file`` (params file) are respected."""
-    import yaml
+    from msgs_schema.params import read_params_file
 
     user: dict[str, Any] = {}
     if params_file is not None:
-        doc = yaml.safe_load(params_file.read_text()) or {}
+        doc = read_params_file(params_file) or {}
         for node in ("/**", "**", "scour_locator"):
             user.update(((doc.get(node) or {}).get("ros__parameters")) or {})
     if user.get("baseline_file"):

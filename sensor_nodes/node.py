@@ -54,6 +54,7 @@ class SensorNode(ScourNode):
         self.departures = 0
         self.last_departure = "none"
         self.problems: list[str] = []
+        self.problem_count = 0
         self.create_timer(1.0, self.on_timer)
         self.get_logger().info(f"{self.sensor_id}: SNR {snr:g} → noise σ {self.sigma:.3e} m/s²")
         self.on_timer()  # a first status at once (latched): a restarted sensor says so before data flows
@@ -102,7 +103,7 @@ class SensorNode(ScourNode):
             msg.header.stamp = seconds_to_stamp(
                 stamp + (out.first_index - first) / msg.sample_rate_hz + out.stamp_offset_s
             )
-            self._send(self.pub, copy.deepcopy(msg))
+            self._send(self.pub, msg)
         if event is None or missed:
             return
         for _ in range(2 if self.plan.of(pid, "double_departure") else 1):
@@ -131,7 +132,7 @@ class SensorNode(ScourNode):
         matched, at most ``wait_for_subscribers_s``: a restarted sensor would otherwise talk into
         the void while discovery catches up (the first life starts only when the sim saw them)."""
         if self._held is not None:
-            self._held.append((pub, msg))
+            self._held.append((pub, copy.deepcopy(msg)))  # on_block reuses its message object
             waited = time.monotonic() - self._started
             if (
                 self.pub.get_subscription_count() < self.need_subscribers
@@ -147,8 +148,9 @@ class SensorNode(ScourNode):
         self.publish(pub, msg)
 
     def _problem(self, text: str) -> None:
-        if text not in self.problems[-20:]:
-            self.problems.append(text)
+        if text not in self.problems:
+            self.problems = [*self.problems[-19:], text]  # the last 20; a stuck channel says it per block
+            self.problem_count += 1
             self.get_logger().warning(text)
 
     def on_timer(self) -> None:
@@ -160,7 +162,7 @@ class SensorNode(ScourNode):
             "departures": self.departures,
             "last_departure": self.last_departure,
             "noise_sigma": self.sigma,
-            "problems": len(self.problems),
+            "problems": self.problem_count,
             "restarts": self.restarts,
         }
         self.publish_diagnostics(

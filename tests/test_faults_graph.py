@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.test_graph import DATA, SCOURWATCH, domain, env, run
+from tests.test_graph import DATA, SCOURWATCH, domain, env, run, when_logged
 
 pytest.importorskip("rclpy", reason="ROS 2 (make install) is needed for graph tests")
 pytest.importorskip("scour_msgs", reason="scour_msgs is built by make install")
@@ -203,25 +203,15 @@ def test_a_killed_locator_comes_back_with_its_baseline(tmp_path):
     could already be scoured), and the pier scour of pass 7 is still located."""
     import os
     import signal
-    import threading
-    import time
 
     logs = tmp_path / "logs"
 
-    def kill_after_pass_3() -> None:
-        deadline = time.monotonic() + 300
-        while time.monotonic() < deadline:
-            log = logs / "scour_locator.log"
-            if log.exists() and "pass 3: no scour" in log.read_text(errors="replace"):
-                pid = subprocess.run(
-                    ["pgrep", "-f", f"scour-locator.*{logs}"], capture_output=True, text=True
-                )
-                for p in pid.stdout.split():
-                    os.kill(int(p), signal.SIGKILL)
-                return
-            time.sleep(0.05)
+    def kill_locator() -> None:
+        pid = subprocess.run(["pgrep", "-f", f"scour-locator.*{logs}"], capture_output=True, text=True)
+        for p in pid.stdout.split():
+            os.kill(int(p), signal.SIGKILL)
 
-    threading.Thread(target=kill_after_pass_3, daemon=True).start()
+    when_logged(logs / "scour_locator.log", "pass 3: no scour", kill_locator)
     r, alerts = run(tmp_path, "graph_restart.yaml", "--params", str(DATA / "params_faults.yaml"))
     assert r.returncode == 0, r.stdout + r.stderr
     assert "scour_locator exited with status -9; restart 1/3" in r.stderr

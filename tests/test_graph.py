@@ -6,6 +6,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -30,6 +31,23 @@ def env() -> dict[str, str]:
     e = dict(os.environ)
     e["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     return e
+
+
+def when_logged(log: Path, text: str, action, timeout_s: float = 300.0) -> threading.Thread:
+    """Run ``action`` (once) as soon as ``text`` appears in ``log``, from a background thread: how
+    graph tests inject a fault at a given point of a running scenario."""
+
+    def watch() -> None:
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            if log.exists() and text in log.read_text(errors="replace"):
+                action()
+                return
+            time.sleep(0.05)
+
+    t = threading.Thread(target=watch, daemon=True)
+    t.start()
+    return t
 
 
 def run(

@@ -6,14 +6,12 @@ saying why, where they cannot run."""
 import json
 import os
 import subprocess
-import threading
-import time
 from pathlib import Path
 
 import pytest
 
 from tests.netlab import Lab, unavailable
-from tests.test_graph import DATA, SCOURWATCH, domain
+from tests.test_graph import DATA, SCOURWATCH, domain, when_logged
 
 pytestmark = pytest.mark.net
 REASON = unavailable()
@@ -29,20 +27,14 @@ def net_env() -> dict[str, str]:
     return e
 
 
-def run_multi_host(
-    lab: Lab, tmp_path: Path, dom: str, during=None
-) -> tuple[subprocess.CompletedProcess, list]:
+def run_multi_host(lab: Lab, tmp_path: Path, dom: str) -> tuple[subprocess.CompletedProcess, list]:
     alerts = tmp_path / "alerts.json"
     cmd = [*lab.prefix("hub"), *SCOURWATCH, "run", "--scenario", str(DATA / "graph_net.yaml"),
            "--params", str(DATA / "params_net.yaml"), "--alerts-json", str(alerts), "--domain-id", dom,
            "--log-dir", str(tmp_path / "logs"), "--timeout", "400"]  # fmt: skip
     for k in range(1, 5):
         cmd += ["--wrap", f"scour_sensor_S{k}={' '.join(lab.prefix(f's{k}'))}"]
-    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=net_env())
-    if during is not None:
-        threading.Thread(target=during, daemon=True).start()
-    out, err = p.communicate(timeout=600)
-    r = subprocess.CompletedProcess(cmd, p.returncode, out, err)
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=600, env=net_env())
     return r, (json.loads(alerts.read_text()) if alerts.exists() else [])
 
 
@@ -82,18 +74,9 @@ def test_lossy_delayed_links_give_the_single_host_alerts(tmp_path):
 @pytest.mark.skipif(REASON is not None, reason=REASON or "")
 def test_a_host_cut_off_mid_scenario_goes_offline_and_the_rest_still_locate(tmp_path):
     logs = tmp_path / "logs"
-
-    def cut_s3_at_pass_3() -> None:
-        deadline = time.monotonic() + 300
-        while time.monotonic() < deadline:
-            log = logs / "scour_sim.log"
-            if log.exists() and "pass 3:" in log.read_text(errors="replace"):
-                lab.cut("s3")
-                return
-            time.sleep(0.1)
-
     with Lab(HOSTS, loss=0.05, delay_s=0.05, seed=2) as lab:
-        r, alerts = run_multi_host(lab, tmp_path, domain(), during=cut_s3_at_pass_3)
+        when_logged(logs / "scour_sim.log", "pass 3:", lambda: lab.cut("s3"))
+        r, alerts = run_multi_host(lab, tmp_path, domain())
         assert "s3" in lab.cut_hosts and lab.stats["cut"] > 0
     assert r.returncode == 0, r.stdout + r.stderr
     assert [(x["pass"], x["location"]) for x in alerts] == [(5, "pier")], alerts  # no false alarm
