@@ -12,7 +12,7 @@ export MPLBACKEND ?= Agg
 .PHONY: install test test-net demo lint bench study soak sample-bag clean
 
 install: $(STAMP)
-	@$(PY) -m msgs_schema.build_interfaces
+	@$(PY) -m scour_ros.build_interfaces
 	@$(PY) -c "from scour_sim_node.vbi import warm_up; warm_up()"
 
 $(STAMP): pyproject.toml

@@ -22,7 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from scour_sim_node.config import BridgeConfig, PassSpec, ScourState, SimulationConfig
+from bridge_model.config import BridgeConfig, ScourState
+from scour_sim_node.config import PassSpec, SimulationConfig
 from scour_sim_node.vbi import Pass, bridge_dynamics
 
 

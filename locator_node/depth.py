@@ -18,9 +18,10 @@ from itertools import product
 import numpy as np
 import scipy.sparse.linalg
 
-from scour_sim_node.config import SUPPORTS, BridgeConfig, ScourState
-from scour_sim_node.fem.bridge import assemble
-from scour_sim_node.fem.modes import Modes, energy_shares, label_modes
+from bridge_model.config import BridgeConfig, ScourState
+from bridge_model.fem.bridge import assemble
+from bridge_model.fem.modes import Modes, energy_shares, label_modes
+from bridge_model.names import SUPPORTS
 
 LOCAL_MODE = {"lhs": "M4", "rhs": "M5", "pier": "M6"}
 """The local mode that reveals each support (paper §4.3)."""

@@ -14,15 +14,15 @@ from typing import Any
 
 import numpy as np
 
+from bridge_model.config import BridgeConfig
+from bridge_model.fem.bridge import assemble
+from bridge_model.fem.modes import summarise
 from locator_node.baseline import Baseline
+from locator_node.buffer import SensorBuffer, WindowError
 from locator_node.locate import Locator, LocatorConfig
-from locator_node.window import SensorBuffer, WindowError
 from msgs_schema import contract, params
-from msgs_schema.node_base import ScourNode
-from msgs_schema.runtime import seconds_to_stamp, spin_node, stamp_to_seconds
-from scour_sim_node.config import BridgeConfig
-from scour_sim_node.fem.bridge import assemble
-from scour_sim_node.fem.modes import summarise
+from scour_ros.node_base import ScourNode
+from scour_ros.runtime import qos_profile, seconds_to_stamp, spin_node, stamp_to_seconds
 
 LOCATION_CODE = {v: k for k, v in contract.LOCATIONS.items()}
 
@@ -73,7 +73,7 @@ class LocatorNode(ScourNode):
             ModalEstimates,
             ScourAlert,
         )
-        q = contract.qos_profile
+        q = qos_profile
         for s in contract.SENSORS:
             self.create_subscription(
                 AccelBlock, contract.sensor(s).name, self.on_block, q(contract.sensor(s).qos)

@@ -1,7 +1,8 @@
 """The topic contract: every topic's name, type and QoS, shared by every node and the recorder.
 
-Pure Python (no rclpy import at module level): ``qos_profile`` and ``message_type`` import ROS
-only when called, so the contract can be read and tested without DDS.
+Pure Python, no rclpy: ``message_type`` imports a message class only when called, and the edge
+(``scour_ros.runtime.qos_profile``) turns a ``Qos`` into rclpy's profile, so the contract can be
+read and tested without DDS.
 """
 
 from __future__ import annotations
@@ -10,7 +11,10 @@ import importlib
 from dataclasses import dataclass
 from typing import Any
 
-SENSORS: tuple[str, ...] = ("S1", "S2", "S3", "S4")
+from bridge_model.names import LOCATIONS as LOCATION_NAMES
+from bridge_model.names import SENSOR_NAMES
+
+SENSORS: tuple[str, ...] = SENSOR_NAMES
 
 
 @dataclass(frozen=True)
@@ -66,7 +70,7 @@ DIAGNOSTICS = Topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", LATCH
 """Latched: a node's first status goes out ~1 s after start, which can beat the discovery match
 with the recorder (seen: the locator's first status missing from the bag, 1 run in 8)."""
 
-LOCATIONS: dict[int, str] = {0: "none", 1: "lhs", 2: "pier", 3: "rhs", 4: "several"}
+LOCATIONS: dict[int, str] = dict(enumerate(LOCATION_NAMES))
 """ScourAlert.location codes → names (the constants LOCATION_* of scour_msgs/ScourAlert)."""
 
 
@@ -81,20 +85,3 @@ def message_type(type_name: str) -> Any:
     """The Python class of a ROS type name such as 'scour_msgs/msg/AccelBlock'."""
     pkg, kind, name = type_name.split("/")
     return getattr(importlib.import_module(f"{pkg}.{kind}"), name)
-
-
-def qos_profile(qos: Qos) -> Any:
-    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-
-    return QoSProfile(
-        history=HistoryPolicy.KEEP_LAST,
-        depth=qos.depth,
-        reliability=ReliabilityPolicy.RELIABLE
-        if qos.reliability == "reliable"
-        else ReliabilityPolicy.BEST_EFFORT,
-        durability=(
-            DurabilityPolicy.TRANSIENT_LOCAL
-            if qos.durability == "transient_local"
-            else DurabilityPolicy.VOLATILE
-        ),
-    )

@@ -65,7 +65,9 @@ NODES: dict[str, dict[str, Param]] = {
         "sensor_id": Param("S1", "S1..S4", choices=("S1", "S2", "S3", "S4")),
         "snr": Param(10.0, "power SNR against the reference pass (sensor_nodes.noise)", 1e-6, 1e12),
         "seed": Param(0, "seed of this sensor's noise", 0),
-        "reference_dt": Param(0.001, "dt of the reference pass that calibrates the SNR, s", 1e-5, 0.01),
+        "reference_power": Param(
+            0.0, "signal power the SNR is against, m²/s⁴ (0: the default bridge's at 1 kHz)", 0.0
+        ),
         "faults": Param("", "fault injection for tests: JSON list (sensor_nodes.faults)"),
         "stuck_samples": Param(50, "this many identical samples in a row = a stuck channel", 3),
         "subscribers": Param(0, "hold output until this many subscribers matched (0: never wait)", 0),

@@ -13,10 +13,11 @@ from typing import Any
 
 import numpy as np
 
+from bridge_model.config import BridgeConfig
 from msgs_schema import contract, params
-from msgs_schema.node_base import ScourNode
-from msgs_schema.runtime import seconds_to_stamp, spin_node
-from scour_sim_node.config import BridgeConfig, Scenario, SimulationConfig
+from scour_ros.node_base import ScourNode
+from scour_ros.runtime import qos_profile, seconds_to_stamp, spin_node
+from scour_sim_node.config import SimulationConfig, World
 from scour_sim_node.vbi import Pass
 
 TAIL_S = 1.0
@@ -31,7 +32,7 @@ class ScourSimNode(ScourNode):
         path = v["scenario_file"]
         if not path:
             raise ValueError("parameter scenario_file is required")
-        self.scenario = Scenario.from_yaml(path)
+        self.scenario = World.from_yaml(path)
         self.bridge = BridgeConfig.from_yaml(v["bridge_config"]) if v["bridge_config"] else BridgeConfig()
         self.block_size = v["block_size"]
         self.rtf = v["realtime_factor"]
@@ -46,7 +47,7 @@ class ScourSimNode(ScourNode):
         from scour_msgs.msg import AccelBlock, PassTruth
 
         self._Clock, self._AccelBlock, self._PassTruth = Clock, AccelBlock, PassTruth
-        q = contract.qos_profile
+        q = qos_profile
         self.raw_pub = {
             s: self.create_publisher(AccelBlock, contract.raw(s).name, q(contract.raw(s).qos))
             for s in self.sensors

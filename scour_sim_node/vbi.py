@@ -26,9 +26,10 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import NDArray
 
-from scour_sim_node.config import BridgeConfig, PassSpec, ScourState, SimulationConfig, VehicleConfig
-from scour_sim_node.fem.bridge import RZ, UX, UY, BridgeModel, assemble
-from scour_sim_node.fem.modes import rayleigh_coefficients, rayleigh_damping_ratio
+from bridge_model.config import BridgeConfig, ScourState
+from bridge_model.fem.bridge import RZ, UX, UY, BridgeModel, assemble
+from bridge_model.fem.modes import rayleigh_coefficients, rayleigh_damping_ratio
+from scour_sim_node.config import PassSpec, SimulationConfig, VehicleConfig
 from scour_sim_node.integrate import DirectStepper, Scheme, modal_operator
 from scour_sim_node.road import RoadProfile, generate_profile
 from scour_sim_node.vehicle import Vehicle

@@ -15,8 +15,8 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import NoReturn
 
+from bridge_model.config import BridgeConfig, ConfigError, ScourState
 from msgs_schema.params import ParamError
-from scour_sim_node.config import BridgeConfig, ConfigError, ScourState
 from scourwatch.bag.rosbag2 import BagError
 
 EXIT_USAGE = 2
@@ -40,9 +40,9 @@ def _load_bridge_config(path: str | None) -> BridgeConfig:
 
 
 def cmd_modes(args: argparse.Namespace) -> int:
-    from scour_sim_node.fem.bridge import assemble
-    from scour_sim_node.fem.modes import solve_modes, summarise
-    from scour_sim_node.fem.postprocess import (
+    from bridge_model.fem.bridge import assemble
+    from bridge_model.fem.modes import solve_modes, summarise
+    from bridge_model.fem.postprocess import (
         plot_frequency_change,
         plot_mode_shapes,
         single_case_text,
@@ -96,9 +96,9 @@ def cmd_modes(args: argparse.Namespace) -> int:
 def cmd_simulate(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
+    from bridge_model.fem.bridge import assemble
+    from bridge_model.fem.modes import summarise
     from scour_sim_node.config import PassSpec, SimulationConfig
-    from scour_sim_node.fem.bridge import assemble
-    from scour_sim_node.fem.modes import summarise
     from scour_sim_node.vbi import Pass, PassResult, _concat
 
     config = _load_bridge_config(args.config)
@@ -153,9 +153,9 @@ def cmd_soak(args: argparse.Namespace) -> int:
     restarted, every published message in the bag."""
     import yaml
 
-    from scour_sim_node.config import Scenario
     from scourwatch.bag.rosbag2 import info as bag_info
     from scourwatch.launch import run_graph
+    from scourwatch.scenario import Scenario
     from scourwatch.soak import published_totals, soak_scenario, verdict
 
     if not 0 <= args.domain_id <= 101:
@@ -220,8 +220,8 @@ def cmd_soak(args: argparse.Namespace) -> int:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    from scour_sim_node.config import Scenario
     from scourwatch.launch import format_alert, run_graph
+    from scourwatch.scenario import Scenario
 
     scenario_path = Path(args.scenario)
     scenario = Scenario.from_yaml(scenario_path)  # validated before anything starts

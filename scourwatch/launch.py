@@ -21,8 +21,10 @@ from pathlib import Path
 from typing import Any
 
 from msgs_schema import contract
-from msgs_schema.runtime import localhost_defaults, stamp_to_seconds
-from scour_sim_node.config import Scenario
+from scour_ros.runtime import localhost_defaults, qos_profile, stamp_to_seconds
+from scour_sim_node.config import SimulationConfig
+from scour_sim_node.reference import reference_power
+from scourwatch.scenario import Scenario
 
 
 @dataclass
@@ -156,12 +158,13 @@ def node_commands(
             "subscribers_per_sensor_topic": n,
         }
         out.append(("scour_sim", _entry_point("scour-sim") + ros("scour_sim", sim)))
+    power = reference_power(SimulationConfig(dt=scenario.dt))  # the 32 s window, whatever the scenario's
     for k, s in enumerate(contract.SENSORS):
         params = {
             "sensor_id": s,
             "snr": float(scenario.snr[s]),
             "seed": scenario.seed * 100 + k,
-            "reference_dt": scenario.dt,
+            "reference_power": repr(power[s]),
             "subscribers": 2 if bag is not None else 1,
         }
         if scenario.faults.get(s):
@@ -268,7 +271,7 @@ def run_graph(
         if result.first_block_wall is None:
             result.first_block_wall = time.monotonic()
 
-    q = contract.qos_profile
+    q = qos_profile
     monitor.create_subscription(ScourAlert, contract.ALERTS.name, alert_cb, q(contract.ALERTS.qos))
     monitor.create_subscription(ModalEstimates, contract.MODES.name, modes_cb, q(contract.MODES.qos))
     monitor.create_subscription(Clock, contract.CLOCK_TOPIC.name, clock_cb, q(contract.CLOCK_TOPIC.qos))

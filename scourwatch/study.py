@@ -22,7 +22,9 @@ from typing import Any
 
 import numpy as np
 
-from scour_sim_node.config import SUPPORTS, PassSpec, ScourState
+from bridge_model.config import ScourState
+from bridge_model.names import SUPPORTS
+from scour_sim_node.config import PassSpec
 
 LOCATIONS = ("none", "lhs", "pier", "rhs", "several")
 DEPTHS_M = (0.5, 1.0, 2.0, 5.0)
@@ -169,7 +171,7 @@ def run_job(job: Job, ssi: bool = True) -> JobResult:
 def _run_job(job: Job, ssi: bool) -> JobResult:
     from locator_node.locate import PLAN, Locator, LocatorConfig
     from scour_sim_node.vbi import Pass
-    from sensor_nodes.windows import sensor_windows
+    from sensor_nodes.offline import sensor_windows
 
     t0 = time.perf_counter()
     out = JobResult(job)
@@ -231,9 +233,9 @@ _REF: dict[str, float] = {}
 
 def _reference_hz() -> dict[str, float]:
     if not _REF:
-        from scour_sim_node.config import BridgeConfig
-        from scour_sim_node.fem.bridge import assemble
-        from scour_sim_node.fem.modes import summarise
+        from bridge_model.config import BridgeConfig
+        from bridge_model.fem.bridge import assemble
+        from bridge_model.fem.modes import summarise
 
         _REF.update(summarise(assemble(BridgeConfig())).frequencies_hz)
     return _REF

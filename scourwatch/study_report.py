@@ -11,7 +11,9 @@ from typing import Any
 import numpy as np
 import scipy.stats
 
-from scour_sim_node.config import SUPPORTS, PassSpec, ScourState
+from bridge_model.config import ScourState
+from bridge_model.names import SUPPORTS
+from scour_sim_node.config import PassSpec
 from scourwatch.study import (
     FS,
     LOCATIONS,
@@ -155,7 +157,7 @@ def fig13(path: Path, snr: float = 20.0, seed: int = 13) -> dict[str, dict[str, 
     """The paper's Fig. 13 rebuilt from simulated signals: % change of M1–M6 at S1–S4, cases A–D at 5 m."""
     from locator_node.identify import free_decay_mode
     from scour_sim_node.vbi import Pass
-    from sensor_nodes.windows import sensor_windows
+    from sensor_nodes.offline import sensor_windows
 
     ref = _reference_hz()
     cases = {

@@ -20,6 +20,8 @@ SAMPLE_FAULTS = ("nan", "stuck", "clip")
 WIRE_FAULTS = ("gap", "duplicate", "out_of_order", "clock_jump")
 EVENT_FAULTS = ("miss_departure", "double_departure", "crash")
 KINDS = SAMPLE_FAULTS + WIRE_FAULTS + EVENT_FAULTS
+FAULT_KEYS: tuple[str, ...] = ("at_s", "duration_s", "value")
+"""A fault's optional fields besides its kind and pass (a scenario's ``faults`` entries)."""
 
 
 @dataclass(frozen=True)

@@ -11,14 +11,13 @@ from typing import Any
 
 import numpy as np
 
-from locator_node.window import sample_problem
 from msgs_schema import contract, params
-from msgs_schema.node_base import ScourNode
-from msgs_schema.runtime import seconds_to_stamp, spin_node, stamp_to_seconds
-from scour_sim_node.config import SimulationConfig
+from msgs_schema.samples import sample_problem
+from scour_ros.node_base import ScourNode
+from scour_ros.runtime import qos_profile, seconds_to_stamp, spin_node, stamp_to_seconds
 from sensor_nodes.departure import DepartureDetector
 from sensor_nodes.faults import FaultPlan, OutBlock, parse_faults
-from sensor_nodes.noise import NoiseSource, noise_sigma, reference_power
+from sensor_nodes.noise import REFERENCE_POWER_M2S4, NoiseSource, noise_sigma
 
 
 class SensorNode(ScourNode):
@@ -27,7 +26,7 @@ class SensorNode(ScourNode):
         v = params.declare(self, "scour_sensor")
         self.sensor_id = v["sensor_id"]
         snr = v["snr"]
-        power = reference_power(SimulationConfig(dt=v["reference_dt"]))[self.sensor_id]
+        power = v["reference_power"] or REFERENCE_POWER_M2S4[self.sensor_id]
         self.sigma = noise_sigma(snr, power)
         self.noise = NoiseSource(self.sigma, v["seed"])
         self.faults = parse_faults(v["faults"])
@@ -41,7 +40,7 @@ class SensorNode(ScourNode):
         from scour_msgs.msg import AccelBlock, Departure
 
         self._Departure = Departure
-        q = contract.qos_profile
+        q = qos_profile
         t_in, t_out, t_dep = (
             contract.raw(self.sensor_id),
             contract.sensor(self.sensor_id),

@@ -2,34 +2,24 @@
 
 SNR is a power ratio, SNR = P_signal / P_noise, with P_signal the mean-square acceleration of the
 sensor's 32 s free-vibration window in a *reference pass* (30 km/h, class A road, healthy bridge,
-seed 0). The noise σ is then fixed per sensor, as a real accelerometer's noise floor is: a heavier
-or faster truck gives a higher effective SNR, a lighter one a lower.
+seed 0; computed by the world, ``scour_sim_node.reference``). The noise σ is then fixed per
+sensor, as a real accelerometer's noise floor is: a heavier or faster truck gives a higher
+effective SNR, a lighter one a lower.
 """
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 import numpy as np
 from numpy.typing import NDArray
 
-from scour_sim_node.config import BridgeConfig, PassSpec, SimulationConfig
-
-
-@lru_cache(maxsize=4)
-def reference_power(
-    sim: SimulationConfig | None = None, bridge: BridgeConfig | None = None
-) -> dict[str, float]:
-    """Mean-square acceleration (m²/s⁴) per sensor over the reference pass's free-vibration window."""
-    from scour_sim_node.vbi import Pass
-
-    sim = sim or SimulationConfig()
-    p = Pass(PassSpec(speed_kmh=30.0, road_class="A", seed=0), bridge=bridge, sim=sim)
-    r = p.run()
-    i0 = int(np.ceil(r.departure_time / sim.dt))
-    n = round(min(32.0, sim.free_vibration_s) / sim.dt)
-    window = r.accel[i0 : i0 + n]
-    return {s.name: float(np.mean(window[:, j] ** 2)) for j, s in enumerate(sim.sensors)}
+REFERENCE_POWER_M2S4: dict[str, float] = {
+    "S1": 4.349385821136558e-07,
+    "S2": 5.0914326848692655e-08,
+    "S3": 6.322176101414837e-06,
+    "S4": 8.499058486019877e-06,
+}
+"""The reference power of the default bridge at 1 kHz (``scour_sim_node.reference.reference_power``;
+a test recomputes it). A sensor started by hand uses it; the launcher passes the scenario's own."""
 
 
 def noise_sigma(snr: float, signal_power: float) -> float:

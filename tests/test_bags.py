@@ -21,9 +21,10 @@ pytest.importorskip("scour_msgs", reason="scour_msgs is built by make install")
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-from scour_sim_node.config import Scenario, SimulationConfig
+from scour_sim_node.config import SimulationConfig
 from scour_sim_node.vbi import Pass
 from scourwatch.bag import rosbag2
+from scourwatch.scenario import Scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = Path(__file__).parent / "data"

@@ -6,12 +6,12 @@ import time
 import numpy as np
 import pytest
 
-from scour_sim_node.config import BridgeConfig, ConfigError, ScourState
-from scour_sim_node.fem.bridge import UX, UY, assemble, build_mesh
-from scour_sim_node.fem.modes import rayleigh_damping_ratio, solve_modes, summarise
-from scour_sim_node.fem.soil import lateral_stiffness, vertical_stiffness
+from bridge_model.config import BridgeConfig, ConfigError, ScourState
+from bridge_model.fem.bridge import UX, UY, assemble, build_mesh
+from bridge_model.fem.modes import rayleigh_damping_ratio, solve_modes, summarise
+from bridge_model.fem.soil import lateral_stiffness, vertical_stiffness
 
-# Paper Table 4 (Hz), transcribed independently of scour_sim_node.paper.
+# Paper Table 4 (Hz), transcribed independently of bridge_model.paper.
 TABLE4 = {
     "zero": ((0, 0, 0), (1.43, 5.611, 7.727, 12.105, 12.564, 15.974)),
     "A": ((5, 0, 0), (1.374, 5.6, 7.652, 8.34, 12.562, 15.971)),

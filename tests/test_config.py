@@ -3,9 +3,9 @@
 import pytest
 import yaml
 
-from scour_sim_node.config import BridgeConfig, ConfigError, ScourState
-from scour_sim_node.fem.bridge import assemble
-from scour_sim_node.fem.modes import summarise
+from bridge_model.config import BridgeConfig, ConfigError, ScourState
+from bridge_model.fem.bridge import assemble
+from bridge_model.fem.modes import summarise
 
 
 def test_yaml_round_trip(tmp_path):

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from scour_sim_node.fem.assembly import assemble_frames, keep_dofs, reduce
-from scour_sim_node.fem.elements import frame_global, frame_mass_local, frame_stiffness_local
+from bridge_model.fem.assembly import assemble_frames, keep_dofs, reduce
+from bridge_model.fem.elements import frame_global, frame_mass_local, frame_stiffness_local
 
 EA, EI, RHO_A, L = 5e9, 2e7, 500.0, 12.0
 

@@ -6,9 +6,11 @@ import json
 import numpy as np
 import pytest
 
-from locator_node.window import SensorBuffer, WindowError, longest_run, sample_problem
+from bridge_model.config import ConfigError
+from locator_node.buffer import SensorBuffer, WindowError
 from msgs_schema.params import ParamError, validate_params
-from scour_sim_node.config import ConfigError, Scenario
+from msgs_schema.samples import longest_run, sample_problem
+from scourwatch.scenario import Scenario
 from sensor_nodes.faults import Fault, FaultPlan, OutBlock, parse_faults
 
 FS = 1000.0

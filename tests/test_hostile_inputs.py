@@ -9,10 +9,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
+from bridge_model.config import ConfigError, ScourState
 from locator_node.baseline import Baseline, threshold
+from locator_node.buffer import SensorBuffer, WindowError
 from locator_node.identify import fft_peak, free_decay_mode, matrix_pencil
-from locator_node.window import SensorBuffer, WindowError
-from scour_sim_node.config import ConfigError, ScourState
 from sensor_nodes.departure import DepartureDetector
 from sensor_nodes.noise import noise_sigma
 

@@ -3,16 +3,17 @@
 import numpy as np
 import pytest
 
+from bridge_model.config import BridgeConfig, ScourState
+from bridge_model.fem.bridge import assemble
+from bridge_model.fem.modes import summarise
 from locator_node.baseline import Baseline
+from locator_node.buffer import SensorBuffer, WindowError
 from locator_node.identify import fft_peak, identify_mode, matrix_pencil
 from locator_node.locate import Locator, LocatorConfig
-from locator_node.window import SensorBuffer, WindowError
-from scour_sim_node.config import BridgeConfig, PassSpec, ScourState
-from scour_sim_node.fem.bridge import assemble
-from scour_sim_node.fem.modes import summarise
+from scour_sim_node.config import PassSpec
+from scour_sim_node.reference import reference_power
 from scour_sim_node.vbi import Pass
-from sensor_nodes.noise import reference_power
-from sensor_nodes.windows import sensor_windows
+from sensor_nodes.offline import sensor_windows
 
 FS = 1000.0
 

@@ -16,7 +16,7 @@ from tests.test_graph import DATA, SCOURWATCH, domain, when_logged
 pytestmark = pytest.mark.net
 REASON = unavailable()
 HOSTS = ["hub", "s1", "s2", "s3", "s4"]
-UDP_PROFILE = Path(__file__).parent.parent / "msgs_schema" / "fastdds_udp.xml"
+UDP_PROFILE = Path(__file__).parent.parent / "scour_ros" / "fastdds_udp.xml"
 
 
 def net_env() -> dict[str, str]:

@@ -5,9 +5,10 @@ import pytest
 
 from msgs_schema import contract
 from scour_sim_node.config import PassSpec
+from scour_sim_node.reference import reference_power
 from scour_sim_node.vbi import Pass
 from sensor_nodes.departure import DepartureDetector, detect_departure
-from sensor_nodes.noise import NoiseSource, noise_sigma, reference_power
+from sensor_nodes.noise import REFERENCE_POWER_M2S4, NoiseSource, noise_sigma
 
 SENSORS = ("S1", "S2", "S3", "S4")
 
@@ -23,6 +24,13 @@ def test_noise_has_the_set_snr_and_is_seeded():
     assert np.array_equal(split, n)  # block size does not change the draw
     with pytest.raises(ValueError, match="snr"):
         noise_sigma(0.0, 1.0)
+
+
+def test_committed_reference_power_is_the_simulated_one():
+    """A sensor started by hand takes the committed table; it must be what the world computes."""
+    power = reference_power()
+    for s in SENSORS:
+        assert REFERENCE_POWER_M2S4[s] == pytest.approx(power[s], rel=1e-9)
 
 
 @pytest.fixture(scope="module")

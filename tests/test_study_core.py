@@ -5,12 +5,12 @@ import math
 import numpy as np
 import pytest
 
+from bridge_model.config import BridgeConfig, ScourState
+from bridge_model.fem.bridge import assemble
+from bridge_model.fem.modes import summarise
 from locator_node.baseline import Baseline, threshold
 from locator_node.depth import Observation, ShiftModel, invert
 from locator_node.identify import free_decay_mode, matrix_pencil
-from scour_sim_node.config import BridgeConfig, ScourState
-from scour_sim_node.fem.bridge import assemble
-from scour_sim_node.fem.modes import summarise
 
 FS = 1000.0
 
@@ -89,7 +89,7 @@ def test_study_worst_healthy_m6_window_is_not_misread():
     from scour_sim_node.config import PassSpec
     from scour_sim_node.vbi import Pass
     from scourwatch.study import _reference_hz
-    from sensor_nodes.windows import sensor_windows
+    from sensor_nodes.offline import sensor_windows
 
     p = Pass(PassSpec(77.13, "C", 472163426, mass_factor=0.82))
     r = p.run()

@@ -4,9 +4,10 @@ import numpy as np
 import pytest
 import scipy.sparse.linalg as spla
 
-from scour_sim_node.config import BridgeConfig, PassSpec, ScourState, SimulationConfig
-from scour_sim_node.fem.bridge import UX, UY, assemble
-from scour_sim_node.fem.modes import summarise
+from bridge_model.config import BridgeConfig, ScourState
+from bridge_model.fem.bridge import UX, UY, assemble
+from bridge_model.fem.modes import summarise
+from scour_sim_node.config import PassSpec, SimulationConfig
 from scour_sim_node.integrate import DirectStepper, Scheme, modal_operator
 from scour_sim_node.vbi import Pass, bridge_dynamics, free_vibration
 

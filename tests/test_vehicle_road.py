@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 import scipy.signal
 
-from scour_sim_node.config import ConfigError, RoadConfig, VehicleConfig
+from bridge_model.config import ConfigError
+from scour_sim_node.config import RoadConfig, VehicleConfig
 from scour_sim_node.road import generate_profile, iso8608_psd
 from scour_sim_node.vehicle import G, Vehicle
 

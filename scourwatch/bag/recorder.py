@@ -16,8 +16,8 @@ from typing import Any
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from msgs_schema import contract, params
-from msgs_schema.node_base import ScourNode
-from msgs_schema.runtime import spin_node
+from scour_ros.node_base import ScourNode
+from scour_ros.runtime import spin_node
 from scourwatch.bag.rosbag2 import BagError, BagWriter, qos_dict
 from scourwatch.bag.schema import SchemaError, full_definition, type_hash
 

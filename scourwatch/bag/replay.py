@@ -17,8 +17,8 @@ import yaml
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from msgs_schema import contract
-from msgs_schema.node_base import ScourNode
-from msgs_schema.runtime import spin_node
+from scour_ros.node_base import ScourNode
+from scour_ros.runtime import spin_node
 from scourwatch.bag.rosbag2 import BagError, info, iter_raw
 
 

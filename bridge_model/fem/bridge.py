@@ -17,10 +17,11 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from scour_sim_node.config import SUPPORTS, BridgeConfig, ScourState, Section
-from scour_sim_node.fem.assembly import assemble_frames, keep_dofs, reduce
-from scour_sim_node.fem.elements import spring_stiffness
-from scour_sim_node.fem.soil import lateral_stiffness, vertical_stiffness
+from bridge_model.config import BridgeConfig, ScourState, Section
+from bridge_model.fem.assembly import assemble_frames, keep_dofs, reduce
+from bridge_model.fem.elements import spring_stiffness
+from bridge_model.fem.soil import lateral_stiffness, vertical_stiffness
+from bridge_model.names import SUPPORTS
 
 UX, UY, RZ = 0, 1, 2
 """Per-node DOF offsets: horizontal, vertical, rotation."""

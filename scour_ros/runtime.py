@@ -11,6 +11,8 @@ from typing import Any
 
 import numpy as np
 
+from msgs_schema.contract import Qos
+
 LOCALHOST_PROFILE = Path(__file__).with_name("fastdds_localhost.xml")
 """Fast DDS profile: shared memory + UDP on 127.0.0.1 only."""
 
@@ -105,3 +107,21 @@ def diagnostic_array(node: Any, level: int, message: str, values: dict[str, Any]
     status.values = [KeyValue(key=str(k), value=str(v)) for k, v in values.items()]
     arr.status = [status]
     return arr
+
+
+def qos_profile(qos: Qos) -> Any:
+    """The contract's QoS as rclpy's profile (keep-last of its depth)."""
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=qos.depth,
+        reliability=ReliabilityPolicy.RELIABLE
+        if qos.reliability == "reliable"
+        else ReliabilityPolicy.BEST_EFFORT,
+        durability=(
+            DurabilityPolicy.TRANSIENT_LOCAL
+            if qos.durability == "transient_local"
+            else DurabilityPolicy.VOLATILE
+        ),
+    )

@@ -8,10 +8,10 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from scour_sim_node.config import BridgeConfig, ScourState
-from scour_sim_node.fem.bridge import BridgeModel, assemble
-from scour_sim_node.fem.modes import ModalSummary, Modes, solve_modes, summarise
-from scour_sim_node.paper import CASES, MODE_NAMES, TABLE4_HZ
+from bridge_model.config import BridgeConfig, ScourState
+from bridge_model.fem.bridge import BridgeModel, assemble
+from bridge_model.fem.modes import ModalSummary, Modes, solve_modes, summarise
+from bridge_model.paper import CASES, MODE_NAMES, TABLE4_HZ
 
 
 @dataclass(frozen=True)

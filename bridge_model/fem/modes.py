@@ -13,7 +13,7 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import NDArray
 
-from scour_sim_node.fem.bridge import UX, BridgeModel
+from bridge_model.fem.bridge import UX, BridgeModel
 
 CATEGORIES: tuple[str, ...] = (
     "deck_horizontal",

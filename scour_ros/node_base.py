@@ -13,7 +13,7 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 
 from msgs_schema import contract
-from msgs_schema.runtime import diagnostic_array
+from scour_ros.runtime import diagnostic_array, qos_profile
 
 
 class ScourNode(Node):
@@ -36,7 +36,7 @@ class ScourNode(Node):
         self.diag_pub = self.create_publisher(
             contract.message_type(contract.DIAGNOSTICS.type),
             contract.DIAGNOSTICS.name,
-            contract.qos_profile(contract.DIAGNOSTICS.qos),
+            qos_profile(contract.DIAGNOSTICS.qos),
         )
 
     def publish(self, publisher: Any, msg: Any) -> None:

@@ -8,7 +8,7 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from scour_sim_node.fem.elements import frame_global
+from bridge_model.fem.elements import frame_global
 
 
 def assemble_frames(

@@ -2,7 +2,7 @@
 
 No colcon exists on PyPI. The wheels' exported CMake files name the manylinux build's
 `/opt/python/cp311-cp311/...` include paths; they are repointed to this interpreter's Python and
-numpy include directories first (idempotent). Usage: ``python -m msgs_schema.build_interfaces``.
+numpy include directories first (idempotent). Usage: ``python -m scour_ros.build_interfaces``.
 Skips the build when the installed package is newer than every source file (``--force`` rebuilds).
 """
 
@@ -19,7 +19,7 @@ import time
 from pathlib import Path
 
 PACKAGE = "scour_msgs"
-SOURCE = Path(__file__).resolve().parent / "interfaces" / PACKAGE
+SOURCE = Path(__file__).resolve().parent.parent / "msgs_schema" / "interfaces" / PACKAGE
 MANYLINUX_PY = "/opt/python/cp311-cp311/include/python3.11"
 MANYLINUX_NUMPY = "/opt/python/cp311-cp311/lib/python3.11/site-packages/numpy/_core/include"
 

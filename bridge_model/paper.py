@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from scour_sim_node.config import ScourState
+from bridge_model.config import ScourState
 
 MODE_NAMES: tuple[str, ...] = ("M1", "M2", "M3", "M4", "M5", "M6")
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from scour_sim_node.config import Soil
+from bridge_model.config import Soil
 
 
 def lateral_stiffness(soil: Soil, depth_m: NDArray[np.float64], spacing_m: float) -> NDArray[np.float64]:

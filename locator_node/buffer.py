@@ -14,55 +14,11 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-STUCK_SAMPLES = 50
-"""Identical samples in a row that mean a stuck channel (noise never repeats a float 50 times)."""
-CLIP_SAMPLES = 3
-"""Separate runs of repeated samples at one |value| that mean a clipped (saturated) channel."""
+from msgs_schema.samples import STUCK_SAMPLES, sample_problem
 
 
 class WindowError(ValueError):
     """The window cannot be used (a gap, a duplicate, a non-finite sample, too short)."""
-
-
-def _runs(x: NDArray[np.float64]) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
-    """Starts and lengths of the runs of identical consecutive samples."""
-    starts = np.concatenate(([0], np.flatnonzero(np.diff(x) != 0) + 1)) if x.size else np.zeros(0, np.intp)
-    lengths = np.diff(np.concatenate((starts, [x.size])))
-    return starts.astype(np.intp), lengths.astype(np.intp)
-
-
-def longest_run(x: NDArray[np.float64]) -> tuple[int, int]:
-    """(length, start) of the longest run of identical consecutive samples."""
-    return _longest(*_runs(x))
-
-
-def _longest(starts: NDArray[np.intp], lengths: NDArray[np.intp]) -> tuple[int, int]:
-    if lengths.size == 0:
-        return 0, 0
-    k = int(np.argmax(lengths))
-    return int(lengths[k]), int(starts[k])
-
-
-def sample_problem(x: NDArray[np.float64], first_index: int = 0, stuck_samples: int = STUCK_SAMPLES) -> str:
-    """'' if the samples look like a live accelerometer, else what is wrong (NaN/inf, stuck, clipped)."""
-    bad = np.flatnonzero(~np.isfinite(x))
-    if bad.size:
-        return f"non-finite sample {int(bad[0]) + first_index}"
-    # Clipped: the same limit reached again and again — several separate runs (≥ 2 samples) at
-    # one |value|; live float samples never repeat. One long run at one value: a stuck channel.
-    starts, lengths = _runs(x)
-    flat = lengths >= 2
-    if np.count_nonzero(flat) >= CLIP_SAMPLES:
-        flat_levels = np.abs(x[starts[flat]])
-        levels, counts = np.unique(flat_levels, return_counts=True)
-        k = int(np.argmax(counts))
-        if counts[k] >= CLIP_SAMPLES:
-            hit = int(starts[flat][flat_levels == levels[k]][0]) + first_index
-            return f"clipped at ±{levels[k]:.4g}: {counts[k]} runs at the limit from sample {hit}"
-    run, at = _longest(starts, lengths)
-    if run >= stuck_samples:
-        return f"stuck channel: {run} identical samples from sample {at + first_index}"
-    return ""
 
 
 @dataclass

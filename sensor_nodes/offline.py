@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from sensor_nodes.departure import detect_departure
-from sensor_nodes.noise import NoiseSource, noise_sigma, reference_power
+from sensor_nodes.noise import REFERENCE_POWER_M2S4, NoiseSource, noise_sigma
 
 
 @dataclass(frozen=True)
@@ -30,11 +30,17 @@ class SensorWindow:
 
 
 def sensor_windows(
-    accel: NDArray[np.float64], sensors: list[str], snr: float, seed: int, fs: float
+    accel: NDArray[np.float64],
+    sensors: list[str],
+    snr: float,
+    seed: int,
+    fs: float,
+    power: dict[str, float] | None = None,
 ) -> dict[str, SensorWindow]:
-    """Per sensor (columns of ``accel``): white noise at ``snr`` against the reference power, seeded
-    ``seed * 10 + column``, and the departure detected on the result."""
-    power = reference_power()
+    """Per sensor (columns of ``accel``): white noise at ``snr`` against the reference ``power``
+    (m²/s⁴ per sensor; default: the default bridge's at 1 kHz), seeded ``seed * 10 + column``, and
+    the departure detected on the result."""
+    power = power or REFERENCE_POWER_M2S4
     out = {}
     for j, s in enumerate(sensors):
         x = NoiseSource(noise_sigma(snr, power[s]), seed * 10 + j).add(accel[:, j])

@@ -1,0 +1,312 @@
+"""Typed configuration of the bridge–soil model (SPEC §1), loadable from YAML.
+
+Every quantity is in SI units (N, m, kg, s). Spring stiffnesses are *not* stored here: they are
+computed from the soil parameters by :mod:`bridge_model.fem.soil` (paper Eq. 5–10). The sensors'
+positions are part of the bridge (they are mesh nodes); the validation helpers here are shared by
+every typed config of the project.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any, TypeVar
+
+import yaml
+
+from bridge_model.names import SUPPORTS
+
+
+class ConfigError(ValueError):
+    """A configuration value is missing, unknown, of the wrong type or out of range."""
+
+
+def is_multiple(value: float, step: float) -> bool:
+    n = value / step
+    return abs(n - round(n)) < 1e-9 * max(1.0, abs(n))
+
+
+def positive(obj: object, *names: str) -> None:
+    for name in names:
+        value = getattr(obj, name)
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(f"{name} = {value!r}: must be a number")
+        if not (math.isfinite(value) and value > 0):
+            raise ConfigError(f"{name} = {value}: must be positive")
+
+
+@dataclass(frozen=True)
+class Section:
+    """Grouped section properties of one member group (paper Table 1)."""
+
+    EI: float
+    """Flexural rigidity, N·m²."""
+    rho_A: float
+    """Mass per unit length, kg/m."""
+
+    def __post_init__(self) -> None:
+        positive(self, "EI", "rho_A")
+
+
+@dataclass(frozen=True)
+class Sections:
+    """Table 1 of the paper, converted to SI (kN·m² × 1e3)."""
+
+    deck: Section = Section(EI=1.032e11, rho_A=2.284e4)
+    lhs_abutment: Section = Section(EI=8.694e8, rho_A=4.241e3)
+    pier: Section = Section(EI=3.980655e10, rho_A=17325.0)
+    rhs_abutment: Section = Section(EI=1.0626e9, rho_A=4.241e3)
+    abutment_pile: Section = Section(EI=2.2266e9, rho_A=6.7858e3)
+    pier_pile: Section = Section(EI=4.3488e9, rho_A=8.4823e3)
+
+    def column(self, support: str) -> Section:
+        return {"lhs": self.lhs_abutment, "pier": self.pier, "rhs": self.rhs_abutment}[support]
+
+    def pile(self, support: str) -> Section:
+        return self.pier_pile if support == "pier" else self.abutment_pile
+
+
+@dataclass(frozen=True)
+class Material:
+    """One material for every member; axial rigidity EA = E·(ρA/ρ)."""
+
+    E: float = 35e9
+    """Young's modulus, Pa."""
+    rho: float = 2400.0
+    """Density, kg/m³."""
+
+    def __post_init__(self) -> None:
+        positive(self, "E", "rho")
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """Reconstructed geometry (SPEC §1): two spans, three integral supports on pile lines."""
+
+    span_m: float = 25.0
+    """Length of each of the two spans, m."""
+    column_height_m: float = 6.0
+    """Deck level above the pile heads (ground), m."""
+    pile_length_m: float = 15.0
+    """Embedded pile length below the pile head, m."""
+
+    def __post_init__(self) -> None:
+        positive(self, "span_m", "column_height_m", "pile_length_m")
+
+    @property
+    def support_x(self) -> dict[str, float]:
+        """Horizontal position of each support, m from the LHS abutment."""
+        return {"lhs": 0.0, "pier": self.span_m, "rhs": 2.0 * self.span_m}
+
+    @property
+    def deck_length_m(self) -> float:
+        return 2.0 * self.span_m
+
+
+@dataclass(frozen=True)
+class Soil:
+    """Medium dense sand, API small-strain stiffness (paper §2.2)."""
+
+    k_subgrade: float = 16_667e3
+    """Coefficient of lateral subgrade reaction k, N/m³ (Eq. 5–6)."""
+    gamma_eff: float = 9e3
+    """Effective unit weight γ′, N/m³."""
+    delta_deg: float = 25.0
+    """Pile–soil friction angle δ, degrees (Eq. 9)."""
+    K_lateral_earth: float = 1.0
+    """Coefficient of lateral earth pressure K (Eq. 9), 1 for full-displacement piles."""
+    z_mob_m: float = 0.00254
+    """Displacement that mobilises t_max (Eq. 8), m."""
+    shaft_perimeter_m: float = 6.0 * math.pi
+    """Combined pile-group perimeter over which each vertical spring acts, m."""
+
+    def __post_init__(self) -> None:
+        positive(self, "k_subgrade", "gamma_eff", "K_lateral_earth", "z_mob_m", "shaft_perimeter_m")
+        if not 0.0 < self.delta_deg < 90.0:
+            raise ConfigError(f"delta_deg = {self.delta_deg}: must be between 0 and 90 degrees")
+
+
+@dataclass(frozen=True)
+class Mesh:
+    element_m: float = 0.5
+    """Frame element length everywhere, m; also the spring spacing Δz."""
+
+    def __post_init__(self) -> None:
+        positive(self, "element_m")
+
+
+@dataclass(frozen=True)
+class BridgeConfig:
+    """Everything the bridge–soil FE model needs. Defaults reproduce the paper's Table 4."""
+
+    material: Material = field(default_factory=Material)
+    sections: Sections = field(default_factory=Sections)
+    geometry: Geometry = field(default_factory=Geometry)
+    soil: Soil = field(default_factory=Soil)
+    mesh: Mesh = field(default_factory=Mesh)
+    damping_ratio: float = 0.02
+    """Rayleigh damping ratio ζ imposed on modes 1 and 2 (Eq. 3)."""
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.damping_ratio < 1.0:
+            raise ConfigError(f"damping_ratio = {self.damping_ratio}: must be in [0, 1)")
+        h = self.mesh.element_m
+        g = self.geometry
+        for name, length in (
+            ("geometry.span_m", g.span_m),
+            ("geometry.column_height_m", g.column_height_m),
+            ("geometry.pile_length_m", g.pile_length_m),
+        ):
+            if not is_multiple(length, h):
+                raise ConfigError(
+                    f"{name} = {length}: must be a whole number of mesh.element_m = {h} m elements"
+                )
+
+    @classmethod
+    def from_yaml(cls, path: str | Path) -> BridgeConfig:
+        try:
+            data = yaml.safe_load(Path(path).read_text())
+        except (OSError, yaml.YAMLError) as exc:
+            raise ConfigError(f"{path}: cannot read bridge config: {exc}") from exc
+        return cls.from_dict(data or {})
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> BridgeConfig:
+        return build_dataclass(cls(), data, "")
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True)
+class ScourState:
+    """Scour depth per support, m below the pile head (original ground)."""
+
+    lhs: float = 0.0
+    pier: float = 0.0
+    rhs: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in SUPPORTS:
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ConfigError(f"scour {name} = {value!r}: must be a number of metres")
+            if not math.isfinite(value):
+                raise ConfigError(f"scour {name} = {value}: must be finite")
+            if value < 0:
+                raise ConfigError(f"scour {name} = {value} m: depth cannot be negative")
+
+    def as_dict(self) -> dict[str, float]:
+        return {s: float(getattr(self, s)) for s in SUPPORTS}
+
+    @classmethod
+    def parse(cls, items: list[str] | None) -> ScourState:
+        """Parse CLI items such as ``["pier=2", "lhs=1.5"]`` (``all=5`` sets every support)."""
+        depths: dict[str, float] = {}
+        for item in items or []:
+            name, sep, text = item.partition("=")
+            name = name.strip().lower()
+            if not sep:
+                raise ConfigError(f"--scour {item!r}: expected SUPPORT=DEPTH, e.g. pier=2")
+            if name not in (*SUPPORTS, "all"):
+                raise ConfigError(
+                    f"--scour {item!r}: unknown support {name!r} (choose lhs, pier, rhs or all)"
+                )
+            try:
+                depth = float(text)
+            except ValueError:
+                raise ConfigError(f"--scour {item!r}: depth {text!r} is not a number") from None
+            for s in SUPPORTS if name == "all" else (name,):
+                depths[s] = depth
+        return cls(**depths)
+
+    def validate_for(self, config: BridgeConfig) -> None:
+        """Raise ConfigError unless every depth removes a whole number of spring pairs."""
+        dz = config.mesh.element_m
+        pile = config.geometry.pile_length_m
+        for name in SUPPORTS:
+            depth = getattr(self, name)
+            if not is_multiple(depth, dz):
+                raise ConfigError(
+                    f"scour {name} = {depth} m: must be a whole number of spring spacings "
+                    f"({dz} m), e.g. {math.floor(depth / dz) * dz:g} or {math.ceil(depth / dz) * dz:g}"
+                )
+            if depth >= pile - 1e-9:
+                raise ConfigError(
+                    f"scour {name} = {depth} m: at or below the {pile:g} m pile toe; "
+                    f"at least one spring pair must remain (max {pile - dz:g} m)"
+                )
+
+    def pairs_removed(self, config: BridgeConfig) -> dict[str, int]:
+        self.validate_for(config)
+        dz = config.mesh.element_m
+        return {s: round(getattr(self, s) / dz) for s in SUPPORTS}
+
+
+T = TypeVar("T")
+
+
+def build_dataclass(default: T, data: Any, where: str) -> T:
+    """Override a (nested) frozen dataclass from a mapping, naming any unknown or bad field."""
+    if not isinstance(data, Mapping):
+        raise ConfigError(f"{where or 'config'}: expected a mapping, got {type(data).__name__}")
+    known = [f.name for f in fields(default)]  # type: ignore[arg-type]
+    unknown = sorted(set(data) - set(known))
+    if unknown:
+        raise ConfigError(
+            f"{where + '.' if where else ''}{unknown[0]}: unknown key (known: {', '.join(known)})"
+        )
+    overrides: dict[str, Any] = {}
+    for name, value in data.items():
+        current = getattr(default, name)
+        path = f"{where}.{name}" if where else name
+        if dataclasses.is_dataclass(current):
+            overrides[name] = build_dataclass(current, value, path)
+        elif isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(f"{path} = {value!r}: must be a number")
+        else:
+            overrides[name] = float(value)
+    try:
+        return dataclasses.replace(default, **overrides)  # type: ignore[type-var]
+    except ConfigError as exc:
+        raise ConfigError(f"{where}.{exc}" if where else str(exc)) from None
+
+
+@dataclass(frozen=True)
+class SensorSpec:
+    """A horizontal (longitudinal) accelerometer on a support column (or at deck level on it)."""
+
+    name: str
+    support: str
+    height_m: float
+    """Height above the pile head (ground), m; the column height puts it at deck level."""
+
+    def __post_init__(self) -> None:
+        if self.support not in SUPPORTS:
+            raise ConfigError(f"sensor {self.name}: support {self.support!r} is not one of {SUPPORTS}")
+
+
+DEFAULT_SENSORS: tuple[SensorSpec, ...] = (
+    SensorSpec("S1", "lhs", 0.5),
+    SensorSpec("S2", "pier", 6.0),
+    SensorSpec("S3", "rhs", 0.5),
+    SensorSpec("S4", "pier", 0.0),
+)
+"""SPEC §2: the anti-nodes of M4 (S1), M1 (S2), M5 (S3) and M6 (S4)."""
+
+
+def number_field(value: Any, name: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"{name} = {value!r}: must be a number")
+    if not math.isfinite(value):
+        raise ConfigError(f"{name} = {value}: must be finite")
+    return float(value)
+
+
+def int_field(value: Any, name: str, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+        raise ConfigError(f"{name} = {value!r}: must be an integer ≥ {minimum}")
+    return value

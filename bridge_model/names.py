@@ -1,0 +1,15 @@
+"""The names every part of the project spells the same way: supports and sensors, in one place."""
+
+from __future__ import annotations
+
+SUPPORTS: tuple[str, ...] = ("lhs", "pier", "rhs")
+"""Support names, left to right: LHS abutment, central pier, RHS abutment."""
+
+SUPPORT_TITLES: dict[str, str] = {"lhs": "LHS abutment", "pier": "pier", "rhs": "RHS abutment"}
+"""How a person reads each support name."""
+
+SENSOR_NAMES: tuple[str, ...] = ("S1", "S2", "S3", "S4")
+"""The network's sensors (SPEC §2): S1 LHS column, S2 pier head, S3 RHS column, S4 pier base."""
+
+LOCATIONS: tuple[str, ...] = ("none", *SUPPORTS, "several")
+"""What an alert can say: no scour, one support, or several (ScourAlert.location codes 0–4)."""
