@@ -10,7 +10,7 @@ All functions are array functions in the manner of ``scipy.signal``: samples in,
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 import scipy.signal
@@ -27,24 +27,47 @@ class Pole:
 
 
 @dataclass(frozen=True)
-class ModeEstimate:
+class ModalEstimate:
+    """One mode identified in one free-vibration window — the Python twin of the message
+    ``scour_msgs/ModalEstimate``. Identification fills the fit; the locator names the mode and
+    sensor (``at``) and, once a baseline exists, the shift and its score (``scored``)."""
+
     frequency_hz: float
     damping_ratio: float
     quality: float
     """0..1: share of the windowed signal's energy the fitted model explains."""
     method: str
-    sigma_hz: float = float("nan")
+    sigma_hz: float = math.nan
     """This window's own frequency uncertainty (1σ, Hz): Cramér–Rao bound of a damped sinusoid
     at the fit's residual noise, plus the spread over model orders (stabilisation). NaN: unknown."""
+    mode: str = ""
+    sensor: str = ""
+    shift_percent: float = math.nan
+    """Shift from the baseline, % (NaN while the baseline is being learnt)."""
+    z: float = math.nan
+    """Standardised shift against the baseline (NaN while learning)."""
 
+    @property
+    def valid(self) -> bool:
+        """False for a mode that was not identified in this window (``missing``)."""
+        return math.isfinite(self.frequency_hz)
 
-def _decimate(x: NDArray[np.float64], fs: float, f_max: float) -> tuple[NDArray[np.float64], float]:
-    """Anti-alias and decimate so that f_max sits well below the new Nyquist frequency."""
-    q = max(1, int(fs / (8.0 * f_max)))
-    if q == 1:
-        return x, fs
-    y = scipy.signal.decimate(x, q, ftype="fir", zero_phase=True) if q <= 13 else x[::q]
-    return np.asarray(y, dtype=np.float64), fs / q
+    @classmethod
+    def missing(cls, mode: str, sensor: str) -> ModalEstimate:
+        return cls(math.nan, math.nan, 0.0, "", mode=mode, sensor=sensor)
+
+    def at(self, mode: str, sensor: str) -> ModalEstimate:
+        return replace(self, mode=mode, sensor=sensor)
+
+    def scored(self, shift_percent: float, z: float) -> ModalEstimate:
+        return replace(self, shift_percent=shift_percent, z=z)
+
+    def to_json(self) -> dict[str, float | str]:
+        return asdict(self)
+
+    @classmethod
+    def from_json(cls, d: dict[str, float | str]) -> ModalEstimate:
+        return cls(**d)  # type: ignore[arg-type]
 
 
 def matrix_pencil(x: NDArray[np.float64], fs: float, order: int = 16) -> tuple[list[Pole], float]:
@@ -115,44 +138,9 @@ def _in_band(
     ]
 
 
-def identify_mode(
-    x: NDArray[np.float64],
-    fs: float,
-    band_hz: tuple[float, float],
-    exclude_hz: tuple[tuple[float, float], ...] = (),
-    order: int = 16,
-    max_damping: float = 0.2,
-) -> ModeEstimate | None:
-    """The strongest physical pole inside ``band_hz`` (outside every ``exclude_hz`` interval).
-
-    The signal is band-passed (zero phase) around the band and decimated before the pencil, so
-    the fitted model spends its order on this mode, not on the rest of the spectrum.
-    """
-    lo, hi = band_hz
-    if not 0 < lo < hi < fs / 2:
-        raise ValueError(f"band {band_hz} Hz must lie in (0, {fs / 2}) Hz")
-    usable = _usable(x)
-    if usable is None:
-        return None
-    x = usable
-    edge_lo, edge_hi = 0.7 * lo, min(1.3 * hi, 0.45 * fs)
-    sos = scipy.signal.butter(4, (edge_lo, edge_hi), "bandpass", fs=fs, output="sos")
-    y = scipy.signal.sosfiltfilt(sos, x - x.mean())
-    y, fs_d = _decimate(y, fs, edge_hi)
-    try:
-        poles, explained = matrix_pencil(y, fs_d, order=order)
-    except (ValueError, np.linalg.LinAlgError):
-        return None
-    inside = _in_band(poles, band_hz, exclude_hz, max_damping)
-    if not inside:
-        return None
-    best = max(inside, key=lambda p: p.amplitude / max(p.damping_ratio, 1e-3) ** 0.5)
-    return ModeEstimate(best.frequency_hz, best.damping_ratio, float(np.clip(explained, 0.0, 1.0)), "pencil")
-
-
 def fft_peak(
     x: NDArray[np.float64], fs: float, band_hz: tuple[float, float], interpolate: bool = True
-) -> ModeEstimate | None:
+) -> ModalEstimate | None:
     """Largest FFT peak inside the band, optionally refined by parabolic interpolation of log |X|."""
     usable = _usable(x)
     if usable is None:
@@ -172,7 +160,7 @@ def fft_peak(
             freq += float(np.clip(0.5 * (a - c) / denom, -0.5, 0.5)) * (f[1] - f[0])
             freq = float(np.clip(freq, *band_hz))  # coarse bins: the vertex may sit past the band edge
     quality = float(spec[k] ** 2 / max(np.sum(spec[sel] ** 2), 1e-300))
-    return ModeEstimate(freq, float("nan"), quality, "fft")
+    return ModalEstimate(freq, float("nan"), quality, "fft")
 
 
 def crlb_sigma_hz(
@@ -199,7 +187,7 @@ def white_noise_sigma(x: NDArray[np.float64], fs: float) -> float:
     return float(np.std(scipy.signal.sosfilt(sos, x)[64:]) / math.sqrt(0.4))
 
 
-def _decimated(x: NDArray[np.float64], fs: float, fs_target: float) -> tuple[NDArray[np.float64], float]:
+def decimate_causal(x: NDArray[np.float64], fs: float, fs_target: float) -> tuple[NDArray[np.float64], float]:
     """Causal anti-alias low-pass (8th-order Butterworth at 0.4 × the new rate) and decimation.
 
     Causal, not zero-phase: a free decay through a linear filter is still a sum of the same poles
@@ -222,7 +210,7 @@ def free_decay_mode(
     orders: tuple[int, ...] = (24, 30, 36),
     max_damping: float = 0.2,
     exclude_hz: tuple[tuple[float, float], ...] = (),
-) -> ModeEstimate | None:
+) -> ModalEstimate | None:
     """One mode from a free decay: matrix pencil of the whole (decimated) signal at several model
     orders, with a stabilisation rule.
 
@@ -243,7 +231,7 @@ def free_decay_mode(
     if usable is None:
         return None
     x = usable
-    y, fs_d = _decimated(x[: round(window_s * fs) + 1], fs, fs_target)
+    y, fs_d = decimate_causal(x[: round(window_s * fs) + 1], fs, fs_target)
     n = y.size
     picks: list[tuple[Pole, float, int]] = []
     for order in orders:
@@ -276,4 +264,4 @@ def free_decay_mode(
     spread = float(np.std(f, ddof=1)) if f.size > 1 else 0.0
     sigma = math.sqrt(crlb**2 + spread**2) if math.isfinite(crlb) else float("nan")
     quality = float(np.clip(explained, 0.0, 1.0)) * len(stable) / len(orders)
-    return ModeEstimate(freq, zeta, quality, "pencil", sigma)
+    return ModalEstimate(freq, zeta, quality, "pencil", sigma)

@@ -21,7 +21,8 @@ from numpy.typing import NDArray
 
 from locator_node.baseline import Baseline, Score, threshold
 from locator_node.depth import Observation, ShiftModel, invert
-from locator_node.identify import ModeEstimate, fft_peak, free_decay_mode
+from locator_node.identify import ModalEstimate, fft_peak, free_decay_mode
+from msgs_schema.records import location_of
 
 
 @dataclass(frozen=True)
@@ -94,21 +95,9 @@ class LocatorConfig:
 
 
 @dataclass
-class Estimate:
-    mode: str
-    sensor: str
-    frequency_hz: float
-    damping_ratio: float
-    quality: float
-    shift_percent: float
-    valid: bool
-    sigma_hz: float = math.nan
-    z: float = math.nan
-
-
-@dataclass
 class WindowResult:
-    estimates: list[Estimate]
+    estimates: list[ModalEstimate]
+    """One per tracked mode of the plan, same order (``valid`` False where not identified)."""
     learning: bool
     """True while the baseline is still being learnt (no alert can come from this window)."""
     supports: list[str] = field(default_factory=list)
@@ -126,9 +115,7 @@ class WindowResult:
 
     @property
     def location(self) -> str:
-        if not self.supports:
-            return "none"
-        return self.supports[0] if len(self.supports) == 1 else "several"
+        return location_of(self.supports)
 
 
 class Locator:
@@ -162,7 +149,7 @@ class Locator:
             self._shift_model = ShiftModel()
         return self._shift_model
 
-    def identify(self, m: TrackedMode, x: NDArray[np.float64], fs: float) -> ModeEstimate | None:
+    def identify(self, m: TrackedMode, x: NDArray[np.float64], fs: float) -> ModalEstimate | None:
         f0 = self.reference_hz[m.mode]
         band = (m.band[0] * f0, m.band[1] * f0)
         exclude = tuple((0.97 * self.reference_hz[e], 1.03 * self.reference_hz[e]) for e in m.exclude)
@@ -170,9 +157,13 @@ class Locator:
             return fft_peak(x[: round(32.0 * fs)], fs, band)
         return free_decay_mode(x, fs, band, m.window_s, m.fs_hz, m.orders, exclude_hz=exclude)
 
-    def identify_all(self, windows: dict[str, NDArray[np.float64]], fs: float) -> list[ModeEstimate | None]:
+    def identify_all(self, windows: dict[str, NDArray[np.float64]], fs: float) -> list[ModalEstimate | None]:
         """Every tracked mode of the plan from one pass's windows (no baseline needed)."""
         return [self.identify(m, windows[m.sensor], fs) if m.sensor in windows else None for m in self.plan]
+
+    def reset_persistence(self) -> None:
+        """Forget the run of alarming windows (the study's passes are independent bridges in time)."""
+        self._alarm_run = 0
 
     def learning(self) -> bool:
         return self.windows_learnt < self.config.baseline_passes
@@ -184,31 +175,21 @@ class Locator:
         """``windows``: sensor → free vibration from the departure on (≥ the longest window_s)."""
         return self.decide(self.identify_all(windows, fs))
 
-    def decide(self, found: list[ModeEstimate | None]) -> WindowResult:
+    def decide(self, found: list[ModalEstimate | None]) -> WindowResult:
         """Baseline update or alarm, location and depth from the plan's estimates (same order)."""
         learning = self.learning()
-        estimates: list[Estimate] = []
+        estimates: list[ModalEstimate] = []
         scores: dict[tuple[str, str], Score] = {}
         for m, est in zip(self.plan, found, strict=True):
             if est is None:
-                estimates.append(Estimate(m.mode, m.sensor, math.nan, math.nan, 0.0, math.nan, False))
+                estimates.append(ModalEstimate.missing(m.mode, m.sensor))
                 continue
+            est = est.at(m.mode, m.sensor)
             sc = None if learning else self.baseline.score(m.sensor, m.mode, est.frequency_hz, est.sigma_hz)
             if sc is not None:
                 scores[(m.mode, m.sensor)] = sc
-            estimates.append(
-                Estimate(
-                    m.mode,
-                    m.sensor,
-                    est.frequency_hz,
-                    est.damping_ratio,
-                    est.quality,
-                    sc.shift_percent if sc else math.nan,
-                    True,
-                    est.sigma_hz,
-                    sc.z if sc else math.nan,
-                )
-            )
+                est = est.scored(sc.shift_percent, sc.z)
+            estimates.append(est)
         used = sorted({e.sensor for e in estimates if e.valid})
         if learning:
             for e in estimates:

@@ -21,10 +21,9 @@ from locator_node.baseline import Baseline
 from locator_node.buffer import SensorBuffer, WindowError
 from locator_node.locate import Locator, LocatorConfig
 from msgs_schema import contract, params
+from msgs_schema.records import Alert
 from scour_ros.node_base import ScourNode
 from scour_ros.runtime import qos_profile, seconds_to_stamp, spin_node, stamp_to_seconds
-
-LOCATION_CODE = {v: k for k, v in contract.LOCATIONS.items()}
 
 
 @dataclass
@@ -277,28 +276,21 @@ class LocatorNode(ScourNode):
             self.locator.baseline.save(self.save_baseline)
             self.get_logger().info(f"baseline learnt and saved to {self.save_baseline}")
         if result.supports:
-            alert = self._ScourAlert()
-            alert.header.stamp = seconds_to_stamp(t_end)
-            alert.pass_id = pass_id
-            alert.location = LOCATION_CODE[result.location]
-            alert.supports = list(result.supports)
-            alert.modes = list(result.shifts_percent)
-            alert.shifts_percent = [float(v) for v in result.shifts_percent.values()]
-            alert.sensors_used = list(result.sensors_used)
-            alert.confidence = result.confidence
-            alert.depths_m = [float(result.depths_m[s]) for s in result.supports]
-            alert.depth_sigma_m = [float(result.depth_sigma_m[s]) for s in result.supports]
-            alert.window_start_s, alert.window_end_s = t_start, t_end
-            self.publish(self.alert_pub, alert)
+            alert = Alert(
+                pass_id=pass_id,
+                supports=list(result.supports),
+                depths_m=dict(result.depths_m),
+                depth_sigma_m=dict(result.depth_sigma_m),
+                shifts_percent=dict(result.shifts_percent),
+                sensors_used=list(result.sensors_used),
+                confidence=result.confidence,
+                stamp=t_end,
+                window_start_s=t_start,
+                window_end_s=t_end,
+            )
+            self.publish(self.alert_pub, alert.to_msg(self._ScourAlert, seconds_to_stamp(t_end)))
             self.alerts += 1
-            shifts = ", ".join(f"{k} {v:+.2f} %" for k, v in result.shifts_percent.items())
-            depths = ", ".join(
-                f"{s} {result.depths_m[s]:.2f} ± {result.depth_sigma_m[s]:.2f} m" for s in result.supports
-            )
-            self.get_logger().warning(
-                f"pass {pass_id}: SCOUR at {result.location}: {depths} "
-                f"(confidence {result.confidence:.3f}; {shifts})"
-            )
+            self.get_logger().warning(alert.text())
         else:
             state = "learning baseline" if result.learning else "no scour"
             self.get_logger().info(f"pass {pass_id}: {state}")

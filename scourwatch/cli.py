@@ -17,6 +17,7 @@ from typing import NoReturn
 
 from bridge_model.config import BridgeConfig, ConfigError, ScourState
 from msgs_schema.params import ParamError
+from msgs_schema.records import Alert
 from scourwatch.bag.rosbag2 import BagError
 
 EXIT_USAGE = 2
@@ -201,7 +202,7 @@ def cmd_soak(args: argparse.Namespace) -> int:
     report = {
         "passes": len(scenario.passes),
         "faults": doc["faults"],
-        "alerts": result.alerts,
+        "alerts": [a.to_json() for a in result.alerts],
         "restarts": result.restarts,
         "windows_not_used": sorted(p for p, w in result.windows.items() if not w["ok"]),
         "messages_in_bag": sum(recorded.values()),
@@ -220,7 +221,7 @@ def cmd_soak(args: argparse.Namespace) -> int:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    from scourwatch.launch import format_alert, run_graph
+    from scourwatch.launch import run_graph
     from scourwatch.scenario import Scenario
 
     scenario_path = Path(args.scenario)
@@ -242,8 +243,8 @@ def cmd_run(args: argparse.Namespace) -> int:
         flush=True,
     )
 
-    def on_alert(a: dict) -> None:  # type: ignore[type-arg]
-        print(format_alert(a), flush=True)
+    def on_alert(a: Alert) -> None:
+        print(a.text(), flush=True)
 
     stats_dir = Path(args.stats_dir) if args.stats_dir else None
     bag = Path(args.bag) if args.bag else None
@@ -275,13 +276,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     if bag is not None:
         print(f"bag: {bag}")
     if args.alerts_json:
-        keys = (
-            "pass", "location", "supports", "depths_m", "depth_sigma_m", "shifts_percent",
-            "sensors_used", "confidence", "stamp",
-        )  # fmt: skip
-        Path(args.alerts_json).write_text(
-            json.dumps([{k: a[k] for k in keys} for a in result.alerts], indent=1)
-        )
+        Path(args.alerts_json).write_text(json.dumps([a.to_json() for a in result.alerts], indent=1))
     bad = [p for p, w in sorted(result.windows.items()) if not w["ok"]]
     print(
         f"done in {result.wall_s:.1f} s: {len(result.windows)}/{len(scenario.passes)} passes processed, "

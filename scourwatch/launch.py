@@ -9,7 +9,6 @@ to print alerts as they come and to know when every pass has been processed.
 from __future__ import annotations
 
 import json
-import math
 import os
 import shutil
 import signal
@@ -21,7 +20,8 @@ from pathlib import Path
 from typing import Any
 
 from msgs_schema import contract
-from scour_ros.runtime import localhost_defaults, qos_profile, stamp_to_seconds
+from msgs_schema.records import Alert
+from scour_ros.runtime import localhost_defaults, qos_profile
 from scour_sim_node.config import SimulationConfig
 from scour_sim_node.reference import reference_power
 from scourwatch.scenario import Scenario
@@ -82,7 +82,7 @@ class NodeProcess:
 
 @dataclass
 class RunResult:
-    alerts: list[dict[str, Any]] = field(default_factory=list)
+    alerts: list[Alert] = field(default_factory=list)
     windows: dict[int, dict[str, Any]] = field(default_factory=dict)
     failed: list[str] = field(default_factory=list)
     interrupted: bool = False
@@ -239,18 +239,8 @@ def run_graph(
     monitor = rclpy.create_node("scourwatch_run")
 
     def alert_cb(msg: Any) -> None:
-        a = {
-            "pass": int(msg.pass_id),
-            "location": contract.LOCATIONS.get(int(msg.location), "unknown"),
-            "supports": list(msg.supports),
-            "shifts_percent": {m: float(v) for m, v in zip(msg.modes, msg.shifts_percent, strict=False)},
-            "sensors_used": list(msg.sensors_used),
-            "confidence": float(msg.confidence),
-            "depths_m": dict(zip(msg.supports, (float(d) for d in msg.depths_m), strict=False)),
-            "depth_sigma_m": dict(zip(msg.supports, (float(d) for d in msg.depth_sigma_m), strict=False)),
-            "stamp": stamp_to_seconds(msg.header.stamp),
-        }
-        if any(x["pass"] == a["pass"] for x in result.alerts):
+        a = Alert.from_msg(msg)
+        if any(x.pass_id == a.pass_id for x in result.alerts):
             return
         result.alerts.append(a)
         if on_alert:
@@ -415,17 +405,3 @@ def _stop(nodes: list[NodeProcess], grace_s: float = 8.0) -> None:
             except ProcessLookupError:
                 pass
         deadline = time.monotonic() + 2.0
-
-
-def format_alert(a: dict[str, Any]) -> str:
-    shifts = ", ".join(f"{m} {v:+.2f} %" for m, v in a["shifts_percent"].items() if not math.isnan(v))
-    where = {"lhs": "LHS abutment", "pier": "pier", "rhs": "RHS abutment", "several": "several supports"}
-    depths = ", ".join(
-        f"{s} {a['depths_m'][s]:.2f} ± {a['depth_sigma_m'].get(s, float('nan')):.2f} m"
-        for s in a["supports"]
-        if s in a.get("depths_m", {})
-    )
-    return (
-        f"ALERT pass {a['pass']}: scour at {where.get(a['location'], a['location'])} "
-        f"({depths or ', '.join(a['supports'])}) — {shifts}; confidence {a['confidence']:.2f}"
-    )

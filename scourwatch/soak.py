@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from msgs_schema.records import Alert
 from sensor_nodes.faults import KINDS
 
 SENSORS = ("S1", "S2", "S3", "S4")
@@ -64,7 +65,7 @@ def published_totals(stats: dict[str, dict[str, Any]]) -> dict[str, int]:
 
 
 def verdict(
-    alerts: list[dict[str, Any]],
+    alerts: list[Alert],
     crashes: int,
     restarts: int,
     failed: list[str],
@@ -74,7 +75,7 @@ def verdict(
     """What the soak got wrong ([] = passed): a false alarm (the bridge is healthy), a crash not
     restarted or a node failed, a message published but not in the bag. /diagnostics is left out:
     the recorder's own last status is published after it stopped recording."""
-    problems = [f"false alarm: pass {a['pass']} at {a['location']}" for a in alerts]
+    problems = [f"false alarm: pass {a.pass_id} at {a.location}" for a in alerts]
     if restarts < crashes:
         problems.append(f"{crashes} injected crashes, {restarts} restarts")
     problems += [f"node failed: {n}" for n in failed]

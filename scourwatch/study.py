@@ -21,10 +21,18 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import scipy.stats
 
-from bridge_model.config import ScourState
+from bridge_model.config import BridgeConfig, ScourState
+from bridge_model.fem.bridge import assemble
+from bridge_model.fem.modes import summarise
 from bridge_model.names import SUPPORTS
+from locator_node.identify import ModalEstimate, decimate_causal, fft_peak, free_decay_mode
+from locator_node.locate import PLAN, Locator, LocatorConfig
 from scour_sim_node.config import PassSpec
+from scour_sim_node.reference import reference_power
+from scour_sim_node.vbi import Pass
+from sensor_nodes.offline import sensor_windows
 
 LOCATIONS = ("none", "lhs", "pier", "rhs", "several")
 DEPTHS_M = (0.5, 1.0, 2.0, 5.0)
@@ -113,8 +121,8 @@ def draw_jobs(config: StudyConfig) -> list[Job]:
 @dataclass
 class JobResult:
     job: Job
-    estimates: dict[str, list[list[float] | None]] = field(default_factory=dict)
-    """method → per tracked mode of the PLAN: [frequency Hz, damping, quality, σ Hz] or None."""
+    estimates: dict[str, list[ModalEstimate | None]] = field(default_factory=dict)
+    """method → per tracked mode of the PLAN: its estimate, or None where none was found."""
     departure_error_s: dict[str, float] = field(default_factory=dict)
     error: str = ""
     wall_s: float = 0.0
@@ -128,7 +136,7 @@ def _ssi_cov(
     window_s: float,
     target_hz: float,
     orders: tuple[int, ...],
-) -> list[float] | None:
+) -> ModalEstimate | None:
     """pyoma2's SSI-cov on the same window, decimated the same way: the pole nearest the reference
     in the band, median over the same orders (the independent reference of SPEC §4)."""
     import logging
@@ -138,9 +146,7 @@ def _ssi_cov(
     logging.getLogger(ssi.__name__).setLevel(logging.WARNING)
     ssi.trange = range  # its per-order progress bar, once per window, would drown ours
 
-    from locator_node.identify import _decimated
-
-    y, fs_d = _decimated(x[: round(window_s * fs) + 1], fs, fs_target)
+    y, fs_d = decimate_causal(x[: round(window_s * fs) + 1], fs, fs_target)
     br = max(orders) + 2  # one channel: the shifted observability matrix needs > ordmax rows
     H, _ = ssi.build_hank(y[None, :], y[None, :], br, "cov")
     ordmax = max(orders)
@@ -152,7 +158,7 @@ def _ssi_cov(
         col = col[np.isfinite(col) & (col >= band[0]) & (col <= band[1])]
         if col.size:
             picks.append(float(col[np.argmin(abs(col - target_hz))]))
-    return [float(np.median(picks)), math.nan, 1.0, math.nan] if picks else None
+    return ModalEstimate(float(np.median(picks)), math.nan, 1.0, "ssi") if picks else None
 
 
 def run_job(job: Job, ssi: bool = True) -> JobResult:
@@ -169,31 +175,26 @@ def run_job(job: Job, ssi: bool = True) -> JobResult:
 
 
 def _run_job(job: Job, ssi: bool) -> JobResult:
-    from locator_node.locate import PLAN, Locator, LocatorConfig
-    from scour_sim_node.vbi import Pass
-    from sensor_nodes.offline import sensor_windows
 
     t0 = time.perf_counter()
     out = JobResult(job)
     try:
         p = Pass(job.spec)
         r = p.run()
-        ref = _reference_hz()
+        ref = design_frequencies_hz()
         windows = {}
-        for s, sw in sensor_windows(r.accel, [s.name for s in p.sim.sensors], job.snr, job.seed, FS).items():
+        for s, sw in sensor_windows(
+            r.accel, [s.name for s in p.sim.sensors], job.snr, job.seed, FS, reference_power()
+        ).items():
             if sw.departure_index is not None and sw.window is not None:
                 out.departure_error_s[s] = sw.departure_index / FS - r.departure_time
                 windows[s] = sw.window
         for method in ("pencil", "fft"):
             loc = Locator(ref, LocatorConfig(method=method))
             found = loc.identify_all(windows, FS)
-            out.estimates[method] = [
-                None if e is None else [e.frequency_hz, e.damping_ratio, e.quality, e.sigma_hz] for e in found
-            ]
+            out.estimates[method] = list(found)
         # The paper's method: the largest bin of the window's spectrum, no interpolation.
-        from locator_node.identify import fft_peak
-
-        plain: list[list[float] | None] = []
+        plain: list[ModalEstimate | None] = []
         for m in PLAN:
             f0, x = ref[m.mode], windows.get(m.sensor)
             e = (
@@ -201,10 +202,10 @@ def _run_job(job: Job, ssi: bool) -> JobResult:
                 if x is None
                 else fft_peak(x[: round(32 * FS)], FS, (m.band[0] * f0, m.band[1] * f0), False)
             )
-            plain.append(None if e is None else [e.frequency_hz, e.damping_ratio, e.quality, e.sigma_hz])
+            plain.append(e)
         out.estimates["fft_plain"] = plain
         if ssi and _have_pyoma2():
-            ssi_est: list[list[float] | None] = []
+            ssi_est: list[ModalEstimate | None] = []
             for m in PLAN:
                 f0 = ref[m.mode]
                 x = windows.get(m.sensor)
@@ -231,12 +232,8 @@ def _have_pyoma2() -> bool:
 _REF: dict[str, float] = {}
 
 
-def _reference_hz() -> dict[str, float]:
+def design_frequencies_hz() -> dict[str, float]:
     if not _REF:
-        from bridge_model.config import BridgeConfig
-        from bridge_model.fem.bridge import assemble
-        from bridge_model.fem.modes import summarise
-
         _REF.update(summarise(assemble(BridgeConfig())).frequencies_hz)
     return _REF
 
@@ -325,11 +322,8 @@ class Outcome:
 
 def decide(results: list[JobResult], config: StudyConfig, method: str = "pencil") -> list[Outcome]:
     """Baseline from the healthy passes, then every test pass through the locator's decision."""
-    from locator_node.identify import ModeEstimate
-    from locator_node.locate import Locator, LocatorConfig
-
     loc = Locator(
-        _reference_hz(),
+        design_frequencies_hz(),
         LocatorConfig(
             baseline_passes=config.baseline_passes,
             false_alarm_rate=config.false_alarm_rate,
@@ -338,10 +332,8 @@ def decide(results: list[JobResult], config: StudyConfig, method: str = "pencil"
         ),
     )
 
-    def found(r: JobResult) -> list[ModeEstimate | None]:
-        return [
-            None if e is None else ModeEstimate(e[0], e[1], e[2], method, e[3]) for e in r.estimates[method]
-        ]
+    def found(r: JobResult) -> list[ModalEstimate | None]:
+        return r.estimates[method]
 
     outcomes = []
     for r in results:
@@ -352,7 +344,7 @@ def decide(results: list[JobResult], config: StudyConfig, method: str = "pencil"
         if r.job.role == "baseline":
             loc.decide(found(r))
             continue
-        loc._alarm_run = 0  # passes of the study are independent bridges in time: no persistence
+        loc.reset_persistence()  # passes of the study are independent bridges in time
         res = loc.decide(found(r))
         outcomes.append(
             Outcome(
@@ -429,13 +421,11 @@ METHODS = ("pencil", "ssi", "fft", "fft_plain")
 def clean_truth() -> tuple[float, ...]:
     """Each tracked mode's frequency in the simulated signal itself: the pencil on a noise-free
     healthy pass from the true departure (the integrator's own period elongation included)."""
-    from locator_node.locate import Locator, LocatorConfig
-    from scour_sim_node.vbi import Pass
 
     r = Pass(PassSpec(60.0, "A", 0)).run()
     i0 = int(np.ceil(r.departure_time * FS))
     windows = {s.name: r.accel[i0:, j] for j, s in enumerate(Pass(PassSpec()).sim.sensors)}
-    found = Locator(_reference_hz(), LocatorConfig()).identify_all(windows, FS)
+    found = Locator(design_frequencies_hz(), LocatorConfig()).identify_all(windows, FS)
     return tuple(math.nan if e is None else e.frequency_hz for e in found)
 
 
@@ -443,7 +433,6 @@ def scatter_table(results: list[JobResult]) -> dict[str, dict[str, float]]:
     """Per tracked mode and method on the healthy test windows: scatter (std) and RMS error against
     the noise-free truth, both % of the truth. RMS error is the fair measure for plain FFT peaks,
     which land on the same bin every time (no scatter) yet up to half a bin off."""
-    from locator_node.locate import PLAN
 
     truth = clean_truth()
     healthy = [r for r in results if not r.error and r.job.location == "none" and r.job.role == "test"]
@@ -453,9 +442,9 @@ def scatter_table(results: list[JobResult]) -> dict[str, dict[str, float]]:
         for method in METHODS:
             v = np.array(
                 [
-                    r.estimates[method][k][0]
+                    e.frequency_hz
                     for r in healthy
-                    if method in r.estimates and r.estimates[method][k] is not None
+                    if method in r.estimates and (e := r.estimates[method][k]) is not None
                 ]
             )
             ok = v.size > 2
@@ -468,15 +457,180 @@ def scatter_table(results: list[JobResult]) -> dict[str, dict[str, float]]:
     return table
 
 
+# -- verdicts ------------------------------------------------------------------------------------
+LOCATED_TARGETS: dict[str, float] = {"5": 1.0, "1": 0.99, "0.5": 0.95}
+"""Located share wanted per depth (issue 6)."""
+FALSE_ALARM_MAX = 0.01
+"""Largest observed false-alarm share of the healthy test passes."""
+DEPTH_WITHIN_MIN = 0.9
+"""Least share of located supports whose depth is within ±0.25 m."""
+FFT_RMSE_RATIO_MIN = 10.0
+"""The pencil's RMS error at least this many times below plain FFT peak picking's."""
+SSI_SCATTER_RATIO_MAX = 2.0
+"""The pencil's scatter at most this many times pyoma2 SSI-cov's."""
+DECIDING = ("M1@S2", "M4@S1", "M5@S3", "M6@S4")
+"""The observations the locator decides with (the other M1s are fallbacks)."""
+
+
+@dataclass(frozen=True)
+class Verdict:
+    target: str
+    wanted: str
+    measured: str
+    met: bool | None
+    """None: reported, not a target."""
+
+
+def verdicts(summ: dict[str, Any], table: dict[str, dict[str, float]]) -> list[Verdict]:
+    """Each target of the study judged on its numbers (``summary``, ``scatter_table``)."""
+    out = []
+    for d, want in LOCATED_TARGETS.items():
+        got = summ["located_per_depth"].get(d)
+        if got:
+            k = round(got["rate"] * got["n"])
+            out.append(
+                Verdict(
+                    f"{d} m located",
+                    f"≥ {100 * want:g} %",
+                    f"{100 * got['rate']:.1f} % ({k}/{got['n']})",
+                    got["rate"] >= want,
+                )
+            )
+    mx = summ["mixed_depths"]
+    if mx["n"]:
+        out.append(
+            Verdict(
+                "several supports at different depths (beyond the issue's cases)",
+                "–",
+                f"{100 * mx['rate']:.1f} % ({mx['located']}/{mx['n']})",
+                None,
+            )
+        )
+    fa_k, fa_n = summ["false_alarms"], summ["healthy_passes"]
+    if fa_n:
+        lo, hi = clopper_pearson(fa_k, fa_n)
+        out.append(
+            Verdict(
+                "false alarms",
+                f"≤ {100 * FALSE_ALARM_MAX:g} %",
+                f"{100 * summ['false_alarm_rate']:.1f} % ({fa_k}/{fa_n}; "
+                f"95 % CI {100 * lo:.1f}–{100 * hi:.1f} %)",
+                summ["false_alarm_rate"] <= FALSE_ALARM_MAX,
+            )
+        )
+    if summ["depth_cases"]:
+        dw = summ["depth_within_0.25m"]
+        out.append(
+            Verdict(
+                "depth within ±0.25 m",
+                f"≥ {100 * DEPTH_WITHIN_MIN:g} %",
+                f"{100 * dw:.1f} % of {summ['depth_cases']} supports "
+                f"(median error {summ['depth_abs_error_median_m']:.3f} m)",
+                dw >= DEPTH_WITHIN_MIN,
+            )
+        )
+    decided = {k: row for k, row in table.items() if k in DECIDING}
+    fft_ratio = [(row["fft_plain_rmse"] / row["pencil_rmse"], k) for k, row in decided.items()]
+    ssi_ratio = [(row["pencil"] / row["ssi"], k) for k, row in decided.items()]
+    fft_ratio = [x for x in fft_ratio if math.isfinite(x[0])]
+    ssi_ratio = [x for x in ssi_ratio if math.isfinite(x[0])]
+    modes = ", ".join(DECIDING)
+    if fft_ratio:
+        worst = min(fft_ratio)
+        out.append(
+            Verdict(
+                f"pencil error ≥ {FFT_RMSE_RATIO_MIN:g}× below plain FFT peak picking (RMSE)",
+                modes,
+                f"worst {worst[0]:.1f}× ({worst[1]})",
+                worst[0] >= FFT_RMSE_RATIO_MIN,
+            )
+        )
+    if ssi_ratio:
+        worst = max(ssi_ratio)
+        out.append(
+            Verdict(
+                f"pencil scatter within {SSI_SCATTER_RATIO_MAX:g}× of pyoma2 SSI-cov's",
+                modes,
+                f"worst {worst[0]:.2f}× SSI's ({worst[1]})",
+                worst[0] <= SSI_SCATTER_RATIO_MAX,
+            )
+        )
+    return out
+
+
+def clopper_pearson(k: int, n: int, level: float = 0.95) -> tuple[float, float]:
+    """Exact binomial confidence interval of k successes in n."""
+    if n == 0:
+        return math.nan, math.nan
+    a = (1 - level) / 2
+    lo = 0.0 if k == 0 else float(scipy.stats.beta.ppf(a, k, n - k + 1))
+    hi = 1.0 if k == n else float(scipy.stats.beta.ppf(1 - a, k + 1, n - k))
+    return lo, hi
+
+
+# -- the paper's Fig. 13 from simulated signals ----------------------------------------------------
+
+FIG13_MODES = ("M1", "M2", "M3", "M4", "M5", "M6")
+OWN_SENSOR = {"M4": "S1", "M5": "S3", "M6": "S4"}
+
+
+def fig13_change(snr: float = 20.0, seed: int = 13) -> dict[str, dict[str, list[float]]]:
+    """The paper's Fig. 13 from simulated signals: % change of M1–M6 at S1–S4, cases A–D at 5 m."""
+    ref = design_frequencies_hz()
+    cases = {
+        "healthy": ScourState(),
+        "A: LHS 5 m": ScourState(lhs=5.0),
+        "B: pier 5 m": ScourState(pier=5.0),
+        "C: RHS 5 m": ScourState(rhs=5.0),
+        "D: all 5 m": ScourState(5.0, 5.0, 5.0),
+    }
+    sensors = ("S1", "S2", "S3", "S4")
+
+    def ident(x: np.ndarray, mode: str) -> float:
+        f0 = ref[mode]
+        if mode == "M1":
+            e = free_decay_mode(x, FS, (0.6 * f0, 1.1 * f0), 16.0, 20.0, (12, 16, 20))
+        elif mode in ("M2", "M3"):
+            e = free_decay_mode(x, FS, (0.85 * f0, 1.04 * f0), 6.0, 50.0, (16, 20, 24))
+        else:
+            lo = 0.6 if mode != "M6" else 0.7
+            ex = ((0.97 * ref["M3"], 1.03 * ref["M3"]),) if mode in ("M4", "M5") else ()
+            e = free_decay_mode(x, FS, (lo * f0, 1.02 * f0), 1.5, 250.0, (24, 30, 36), exclude_hz=ex)
+        return e.frequency_hz if e else math.nan
+
+    found: dict[str, dict[str, list[float]]] = {}
+    for name, scour in cases.items():
+        r = Pass(PassSpec(60.0, "A", seed, scour)).run()
+        found[name] = {}
+        for s, sw in sensor_windows(r.accel, list(sensors), snr, seed, FS, reference_power()).items():
+            w = sw.window if sw.window is not None else sw.noisy[-32000:]
+            # A local mode is read only at its own support's sensor: elsewhere it is too weak to
+            # tell from its neighbours (the paper's "small or zero" columns).
+            found[name][s] = [ident(w, m) if OWN_SENSOR.get(m, s) == s else math.nan for m in FIG13_MODES]
+    change = {
+        name: {
+            s: [100 * (a / b - 1) for a, b in zip(found[name][s], found["healthy"][s], strict=True)]
+            for s in sensors
+        }
+        for name in list(cases)[1:]
+    }
+    return change
+
+
 def save_results(results: list[JobResult], path: Path) -> None:
     """Every pass's job and identified modes, so decisions can be re-taken without re-simulating."""
     path.write_text(json.dumps([asdict(r) for r in results], default=float))
 
 
 def load_results(path: Path) -> list[JobResult]:
+    """What ``save_results`` wrote, as records again (decisions re-taken without re-simulating)."""
     out = []
     for d in json.loads(Path(path).read_text()):
         job = d.pop("job")
         job["depths_m"] = tuple(job["depths_m"])
+        d["estimates"] = {
+            method: [None if e is None else ModalEstimate.from_json(e) for e in found]
+            for method, found in d["estimates"].items()
+        }
         out.append(JobResult(Job(**job), **d))
     return out

@@ -9,34 +9,22 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import scipy.stats
 
-from bridge_model.config import ScourState
 from bridge_model.names import SUPPORTS
-from scour_sim_node.config import PassSpec
+from locator_node.locate import PLAN
 from scourwatch.study import (
-    FS,
+    FIG13_MODES,
     LOCATIONS,
     JobResult,
     Outcome,
     StudyConfig,
-    _reference_hz,
+    Verdict,
+    clean_truth,
+    fig13_change,
     scatter_table,
     summary,
+    verdicts,
 )
-
-DECIDING = ("M1@S2", "M4@S1", "M5@S3", "M6@S4")
-TARGETS = {"5": 1.0, "1": 0.99, "0.5": 0.95}
-"""Located share wanted per depth (issue 6); false alarms ≤ 1 %, depth ±0.25 m in ≥ 90 %."""
-
-
-def clopper_pearson(k: int, n: int, level: float = 0.95) -> tuple[float, float]:
-    if n == 0:
-        return math.nan, math.nan
-    a = (1 - level) / 2
-    lo = 0.0 if k == 0 else float(scipy.stats.beta.ppf(a, k, n - k + 1))
-    hi = 1.0 if k == n else float(scipy.stats.beta.ppf(1 - a, k + 1, n - k))
-    return lo, hi
 
 
 def _plt():  # type: ignore[no-untyped-def]
@@ -119,11 +107,7 @@ def plot_depth(outcomes: list[Outcome], path: Path) -> None:
 
 def plot_scatter(results: list[JobResult], path: Path) -> None:
     """Each method's error against the noise-free truth per tracked mode, healthy test passes."""
-    from locator_node.locate import PLAN
-
     plt = _plt()
-    from scourwatch.study import clean_truth
-
     truth = clean_truth()
     healthy = [r for r in results if not r.error and r.job.location == "none" and r.job.role == "test"]
     fig, axes = plt.subplots(1, len(PLAN), figsize=(2.0 * len(PLAN), 3.6), sharey=False)
@@ -131,9 +115,9 @@ def plot_scatter(results: list[JobResult], path: Path) -> None:
         for j, method in enumerate(("pencil", "ssi", "fft", "fft_plain")):
             v = np.array(
                 [
-                    r.estimates[method][k][0]
+                    e.frequency_hz
                     for r in healthy
-                    if method in r.estimates and r.estimates[method][k] is not None
+                    if method in r.estimates and (e := r.estimates[method][k]) is not None
                 ]
             )
             if v.size:
@@ -149,54 +133,9 @@ def plot_scatter(results: list[JobResult], path: Path) -> None:
     plt.close(fig)
 
 
-FIG13_MODES = ("M1", "M2", "M3", "M4", "M5", "M6")
-OWN_SENSOR = {"M4": "S1", "M5": "S3", "M6": "S4"}
-
-
-def fig13(path: Path, snr: float = 20.0, seed: int = 13) -> dict[str, dict[str, list[float]]]:
-    """The paper's Fig. 13 rebuilt from simulated signals: % change of M1–M6 at S1–S4, cases A–D at 5 m."""
-    from locator_node.identify import free_decay_mode
-    from scour_sim_node.vbi import Pass
-    from sensor_nodes.offline import sensor_windows
-
-    ref = _reference_hz()
-    cases = {
-        "healthy": ScourState(),
-        "A: LHS 5 m": ScourState(lhs=5.0),
-        "B: pier 5 m": ScourState(pier=5.0),
-        "C: RHS 5 m": ScourState(rhs=5.0),
-        "D: all 5 m": ScourState(5.0, 5.0, 5.0),
-    }
-    sensors = ("S1", "S2", "S3", "S4")
-
-    def ident(x: np.ndarray, mode: str) -> float:
-        f0 = ref[mode]
-        if mode == "M1":
-            e = free_decay_mode(x, FS, (0.6 * f0, 1.1 * f0), 16.0, 20.0, (12, 16, 20))
-        elif mode in ("M2", "M3"):
-            e = free_decay_mode(x, FS, (0.85 * f0, 1.04 * f0), 6.0, 50.0, (16, 20, 24))
-        else:
-            lo = 0.6 if mode != "M6" else 0.7
-            ex = ((0.97 * ref["M3"], 1.03 * ref["M3"]),) if mode in ("M4", "M5") else ()
-            e = free_decay_mode(x, FS, (lo * f0, 1.02 * f0), 1.5, 250.0, (24, 30, 36), exclude_hz=ex)
-        return e.frequency_hz if e else math.nan
-
-    found: dict[str, dict[str, list[float]]] = {}
-    for name, scour in cases.items():
-        r = Pass(PassSpec(60.0, "A", seed, scour)).run()
-        found[name] = {}
-        for s, sw in sensor_windows(r.accel, list(sensors), snr, seed, FS).items():
-            w = sw.window if sw.window is not None else sw.noisy[-32000:]
-            # A local mode is read only at its own support's sensor: elsewhere it is too weak to
-            # tell from its neighbours (the paper's "small or zero" columns).
-            found[name][s] = [ident(w, m) if OWN_SENSOR.get(m, s) == s else math.nan for m in FIG13_MODES]
-    change = {
-        name: {
-            s: [100 * (a / b - 1) for a, b in zip(found[name][s], found["healthy"][s], strict=True)]
-            for s in sensors
-        }
-        for name in list(cases)[1:]
-    }
+def plot_fig13(change: dict[str, dict[str, list[float]]], path: Path, snr: float = 20.0) -> None:
+    """The rebuilt Fig. 13 (``study.fig13_change``): one panel per scour case."""
+    sensors = list(next(iter(change.values())))
     plt = _plt()
     fig, axes = plt.subplots(2, 2, figsize=(10, 6.5), sharey=False)
     for ax, (name, per) in zip(axes.flat, change.items(), strict=True):
@@ -212,7 +151,6 @@ def fig13(path: Path, snr: float = 20.0, seed: int = 13) -> dict[str, dict[str, 
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
-    return change
 
 
 def _why(o: Outcome) -> str:
@@ -234,17 +172,47 @@ def write_report(
     runner: str,
     with_fig13: bool = True,
 ) -> dict[str, Any]:
+    """report.md with its plots and results.json; every number is computed in ``study``."""
     out.mkdir(parents=True, exist_ok=True)
     summ = summary(outcomes)
     table = scatter_table(results)
+    judged = verdicts(summ, table)
     confusion = plot_confusion(outcomes, out / "confusion.png")
     plot_detection(summ, out / "detection.png")
     plot_depth(outcomes, out / "depth.png")
     plot_scatter(results, out / "scatter.png")
-    change = fig13(out / "fig13.png") if with_fig13 else {}
-    fa_k, fa_n = summ["false_alarms"], summ["healthy_passes"]
-    fa_lo, fa_hi = clopper_pearson(fa_k, fa_n)
+    change = fig13_change() if with_fig13 else {}
+    if change:
+        plot_fig13(change, out / "fig13.png")
+    met = all(v.met for v in judged if v.met is not None)
     lines = [
+        *_header_lines(config, results, outcomes, wall_s, runner),
+        *_target_lines(judged),
+        *_location_lines(summ, confusion, outcomes),
+        *_identification_lines(table),
+        *_fig13_lines(change),
+        *_run_lines(results),
+        f"- all targets met: {'yes' if met else 'no'}",
+    ]
+    (out / "report.md").write_text("\n".join(lines) + "\n")
+    payload = {
+        "config": dict(config.__dict__),
+        "summary": summ,
+        "scatter_percent": table,
+        "fig13_change_percent": change,
+        "wall_s": wall_s,
+        "runner": runner,
+        "all_targets_met": met,
+        "outcomes": [_outcome_json(o) for o in outcomes],
+    }
+    (out / "results.json").write_text(json.dumps(payload, indent=1, default=float))
+    return payload
+
+
+def _header_lines(
+    config: StudyConfig, results: list[JobResult], outcomes: list[Outcome], wall_s: float, runner: str
+) -> list[str]:
+    return [
         "# scourwatch study report",
         "",
         f"{len(outcomes)} randomised test passes after {config.baseline_passes} healthy baseline passes "
@@ -261,66 +229,19 @@ def write_report(
         f"{100 * config.false_alarm_rate:g} % target false-alarm rate (Šidák over M1, M4, M5, M6); "
         "location and depth come from inverting the FE model's shift-versus-depth map.",
         "",
-        "## Targets",
-        "",
-        "| target | wanted | measured | met |",
-        "|---|---|---|---|",
     ]
-    verdicts = []
-    for d, want in TARGETS.items():
-        got = summ["located_per_depth"].get(d)
-        if got:
-            k = round(got["rate"] * got["n"])
-            ok = got["rate"] >= want
-            verdicts.append(ok)
-            lines.append(
-                f"| {d} m located | ≥ {100 * want:g} % | {100 * got['rate']:.1f} % ({k}/{got['n']}) | "
-                f"{'yes' if ok else '**no**'} |"
-            )
-    mx = summ["mixed_depths"]
-    if mx["n"]:
-        lines.append(
-            f"| several supports at different depths (beyond the issue's cases) | – | "
-            f"{100 * mx['rate']:.1f} % ({mx['located']}/{mx['n']}) | – |"
-        )
-    if fa_n:
-        ok = summ["false_alarm_rate"] <= 0.01
-        verdicts.append(ok)
-        lines.append(
-            f"| false alarms | ≤ 1 % | {100 * summ['false_alarm_rate']:.1f} % ({fa_k}/{fa_n}; 95 % CI "
-            f"{100 * fa_lo:.1f}–{100 * fa_hi:.1f} %) | {'yes' if ok else '**no**'} |"
-        )
-    if summ["depth_cases"]:
-        dw = summ["depth_within_0.25m"]
-        ok = dw >= 0.9
-        verdicts.append(ok)
-        lines.append(
-            f"| depth within ±0.25 m | ≥ 90 % | {100 * dw:.1f} % of {summ['depth_cases']} supports "
-            f"(median error {summ['depth_abs_error_median_m']:.3f} m) | {'yes' if ok else '**no**'} |"
-        )
-    # The verdicts are on the observations the locator decides with (the other M1s are fallbacks).
-    decided = {k: row for k, row in table.items() if k in DECIDING}
-    fft_ratio = [(row["fft_plain_rmse"] / row["pencil_rmse"], k) for k, row in decided.items()]
-    ssi_ratio = [(row["pencil"] / row["ssi"], k) for k, row in decided.items()]
-    fft_ratio = [x for x in fft_ratio if math.isfinite(x[0])]
-    ssi_ratio = [x for x in ssi_ratio if math.isfinite(x[0])]
-    if fft_ratio:
-        worst = min(fft_ratio)
-        ok = worst[0] >= 10
-        verdicts.append(ok)
-        lines.append(
-            f"| pencil error ≥ 10× below plain FFT peak picking (RMSE) | M1@S2, M4@S1, M5@S3, M6@S4 | "
-            f"worst {worst[0]:.1f}× ({worst[1]}) | {'yes' if ok else '**no**'} |"
-        )
-    if ssi_ratio:
-        worst = max(ssi_ratio)
-        ok = worst[0] <= 2
-        verdicts.append(ok)
-        lines.append(
-            f"| pencil scatter within 2× of pyoma2 SSI-cov's | M1@S2, M4@S1, M5@S3, M6@S4 | worst "
-            f"{worst[0]:.2f}× SSI's ({worst[1]}) | {'yes' if ok else '**no**'} |"
-        )
-    lines += [
+
+
+def _target_lines(judged: list[Verdict]) -> list[str]:
+    lines = ["## Targets", "", "| target | wanted | measured | met |", "|---|---|---|---|"]
+    for v in judged:
+        met = "–" if v.met is None else ("yes" if v.met else "**no**")
+        lines.append(f"| {v.target} | {v.wanted} | {v.measured} | {met} |")
+    return lines
+
+
+def _location_lines(summ: dict[str, Any], confusion: np.ndarray, outcomes: list[Outcome]) -> list[str]:
+    lines = [
         "",
         "## Location per depth and location",
         "",
@@ -352,12 +273,11 @@ def write_report(
         lines += [f"- {_why(o)}" for o in missed]
     else:
         lines.append("Every test pass was located correctly (healthy passes: no alarm).")
-    lines += [
-        "",
-        "## Depth",
-        "",
-        "![depth](depth.png)",
-        "",
+    return [*lines, "", "## Depth", "", "![depth](depth.png)", ""]
+
+
+def _identification_lines(table: dict[str, dict[str, float]]) -> list[str]:
+    lines = [
         "## Identification: frequency scatter on the same healthy windows",
         "",
         "Over the healthy test passes, % of each mode's frequency in the simulated signal (the pencil on a "
@@ -379,25 +299,30 @@ def write_report(
             f"| {key} | {p_:.4f} | {s_:.4f} | {f_:.4f} | {q_:.4f} | {pe:.4f} | {se:.4f} | {fe:.4f} | "
             f"{qe:.4f} | {qe / pe:.1f}× | {se / pe:.2f}× | {row['pencil_n']} |"
         )
-    lines += ["", "![scatter](scatter.png)", ""]
-    if change:
-        lines += [
-            "## Fig. 13 rebuilt from simulated signals",
-            "",
-            "![fig13](fig13.png)",
-            "",
-            "| case | sensor | " + " | ".join(FIG13_MODES) + " |",
-            "|---|---|" + "---|" * 6,
-        ]
-        for name, per in change.items():
-            for s, v in per.items():
-                lines.append(
-                    f"| {name} | {s} | "
-                    + " | ".join("–" if not math.isfinite(x) else f"{x:+.2f}" for x in v)
-                    + " |"
-                )
+    return [*lines, "", "![scatter](scatter.png)", ""]
+
+
+def _fig13_lines(change: dict[str, dict[str, list[float]]]) -> list[str]:
+    if not change:
+        return []
+    lines = [
+        "## Fig. 13 rebuilt from simulated signals",
+        "",
+        "![fig13](fig13.png)",
+        "",
+        "| case | sensor | " + " | ".join(FIG13_MODES) + " |",
+        "|---|---|" + "---|" * 6,
+    ]
+    for name, per in change.items():
+        for s, v in per.items():
+            cells = " | ".join("–" if not math.isfinite(x) else f"{x:+.2f}" for x in v)
+            lines.append(f"| {name} | {s} | {cells} |")
+    return lines
+
+
+def _run_lines(results: list[JobResult]) -> list[str]:
     fails = [r for r in results if r.error]
-    lines += ["", "## Runs", "", f"- passes run: {len(results)}, failed: {len(fails)}"]
+    lines = ["", "## Runs", "", f"- passes run: {len(results)}, failed: {len(fails)}"]
     lines += [f"  - pass {r.job.index}: {r.error}" for r in fails]
     dep = [e for r in results for e in r.departure_error_s.values()]
     if dep:
@@ -405,36 +330,24 @@ def write_report(
             f"- departure detection delay: {min(dep):+.3f} … {max(dep):+.3f} s "
             f"(median {np.median(dep):+.3f} s)"
         )
-    lines.append(f"- all targets met: {'yes' if all(verdicts) else 'no'}")
-    (out / "report.md").write_text("\n".join(lines) + "\n")
-    payload = {
-        "config": {k: v for k, v in config.__dict__.items()},
-        "summary": summ,
-        "scatter_percent": table,
-        "fig13_change_percent": change,
-        "wall_s": wall_s,
-        "runner": runner,
-        "all_targets_met": all(verdicts),
-        "outcomes": [
-            {
-                "index": o.job.index,
-                "truth": o.job.location,
-                "depths_m": o.job.depths_m,
-                "located": o.location,
-                "supports": o.supports,
-                "depth_estimate_m": o.depths_m,
-                "depth_sigma_m": o.depth_sigma_m,
-                "confidence": o.confidence,
-                "z": o.z_scores,
-                "shifts_percent": o.shifts_percent,
-                "speed_kmh": o.job.speed_kmh,
-                "road": o.job.road_class,
-                "snr": o.job.snr,
-                "mass_factor": o.job.mass_factor,
-                "error": o.error,
-            }
-            for o in outcomes
-        ],
+    return lines
+
+
+def _outcome_json(o: Outcome) -> dict[str, Any]:
+    return {
+        "index": o.job.index,
+        "truth": o.job.location,
+        "depths_m": o.job.depths_m,
+        "located": o.location,
+        "supports": o.supports,
+        "depth_estimate_m": o.depths_m,
+        "depth_sigma_m": o.depth_sigma_m,
+        "confidence": o.confidence,
+        "z": o.z_scores,
+        "shifts_percent": o.shifts_percent,
+        "speed_kmh": o.job.speed_kmh,
+        "road": o.job.road_class,
+        "snr": o.job.snr,
+        "mass_factor": o.job.mass_factor,
+        "error": o.error,
     }
-    (out / "results.json").write_text(json.dumps(payload, indent=1, default=float))
-    return payload

@@ -8,7 +8,7 @@ from bridge_model.fem.bridge import assemble
 from bridge_model.fem.modes import summarise
 from locator_node.baseline import Baseline
 from locator_node.buffer import SensorBuffer, WindowError
-from locator_node.identify import fft_peak, identify_mode, matrix_pencil
+from locator_node.identify import fft_peak, free_decay_mode, matrix_pencil
 from locator_node.locate import Locator, LocatorConfig
 from scour_sim_node.config import PassSpec
 from scour_sim_node.reference import reference_power
@@ -36,7 +36,8 @@ def test_pencil_recovers_two_modes_one_fft_bin_apart():
     assert explained > 0.99
     # The FFT sees one merged peak between them.
     fft = fft_peak(x, FS, (1.3, 1.6))
-    assert (fft is not None and abs(fft.frequency_hz - f1) > 5e-3) or abs(fft.frequency_hz - f2) > 5e-3
+    assert fft is not None
+    assert min(abs(fft.frequency_hz - f1), abs(fft.frequency_hz - f2)) > 5e-3
 
 
 @pytest.mark.parametrize("snr", [20.0, 5.0])
@@ -44,7 +45,7 @@ def test_identify_local_mode_frequency_and_damping(snr):
     t = np.arange(3000) / FS
     x = decay(t, 12.1, 0.036) + 0.8 * decay(t, 7.73, 0.025, phase=0.4)  # M4 beside a strong M3
     x += np.random.default_rng(1).normal(0, np.sqrt(np.mean(x**2) / snr), x.size)
-    est = identify_mode(x, FS, (6.6, 12.6), exclude_hz=((7.5, 7.96),))
+    est = free_decay_mode(x, FS, (6.6, 12.6), 1.5, 250.0, exclude_hz=((7.5, 7.96),))
     assert est is not None
     # Natural frequency |s|/2π. SNR is over the 3 s window, most of which is noise once the mode
     # has died (τ ≈ 0.37 s): 0.3 % at SNR 20, 0.5 % at SNR 5 — a third of one 1/32 Hz bin or less.
@@ -54,9 +55,9 @@ def test_identify_local_mode_frequency_and_damping(snr):
 
 
 def test_identify_rejects_bad_input():
-    assert identify_mode(np.full(1000, np.nan), FS, (1, 2)) is None
+    assert free_decay_mode(np.full(3000, np.nan), FS, (1, 2), 1.5, 250.0) is None
     with pytest.raises(ValueError, match="band"):
-        identify_mode(np.zeros(1000), FS, (2, 1))
+        free_decay_mode(np.zeros(3000), FS, (2, 1), 1.5, 250.0)
 
 
 def test_sensor_buffer_flags_gaps_duplicates_and_nan():

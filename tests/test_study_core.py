@@ -88,7 +88,7 @@ def test_study_worst_healthy_m6_window_is_not_misread():
     from locator_node.locate import PLAN, Locator, LocatorConfig
     from scour_sim_node.config import PassSpec
     from scour_sim_node.vbi import Pass
-    from scourwatch.study import _reference_hz
+    from scourwatch.study import design_frequencies_hz
     from sensor_nodes.offline import sensor_windows
 
     p = Pass(PassSpec(77.13, "C", 472163426, mass_factor=0.82))
@@ -96,7 +96,7 @@ def test_study_worst_healthy_m6_window_is_not_misread():
     w = sensor_windows(r.accel, [s.name for s in p.sim.sensors], 12.03, 472163426, FS)["S4"].window
     assert w is not None
     m6 = next(m for m in PLAN if m.mode == "M6")
-    e = Locator(_reference_hz(), LocatorConfig()).identify(m6, w, FS)
+    e = Locator(design_frequencies_hz(), LocatorConfig()).identify(m6, w, FS)
     assert e is None or abs(e.frequency_hz / 15.945 - 1) < 5e-3
 
 

@@ -1,0 +1,137 @@
+"""Typed records of what crosses the graph, beside their messages: one ``Alert`` for the message,
+the log line and ``--alerts-json``, so its fields are spelt in one place.
+
+Pure Python: a record converts to and from its message by attribute, so no rclpy import is needed
+here (the message class is passed in, or read from the message itself).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from bridge_model.names import LOCATIONS, SUPPORT_TITLES
+
+LOCATION_CODE: dict[str, int] = {name: code for code, name in enumerate(LOCATIONS)}
+"""Alert location name → ScourAlert.location code (the constants LOCATION_* of the message)."""
+
+ALERT_JSON_KEYS: tuple[str, ...] = (
+    "pass",
+    "location",
+    "supports",
+    "depths_m",
+    "depth_sigma_m",
+    "shifts_percent",
+    "sensors_used",
+    "confidence",
+    "stamp",
+)
+"""The keys of one alert in ``scourwatch run --alerts-json`` (README)."""
+
+
+def location_of(supports: list[str]) -> str:
+    """'none', the one support, or 'several'."""
+    if not supports:
+        return "none"
+    return supports[0] if len(supports) == 1 else "several"
+
+
+@dataclass(frozen=True)
+class Alert:
+    """Where the locator believes the bridge is losing foundation support (scour_msgs/ScourAlert)."""
+
+    pass_id: int
+    supports: list[str]
+    """Every support found scoured, left to right."""
+    depths_m: dict[str, float]
+    """Scour depth per support, m below the pile head."""
+    depth_sigma_m: dict[str, float]
+    shifts_percent: dict[str, float]
+    """Decision modes' shifts from the baseline, % (M1, M4, M5, M6)."""
+    sensors_used: list[str] = field(default_factory=list)
+    confidence: float = 0.0
+    """Posterior probability of these supports against the best other set."""
+    stamp: float = 0.0
+    """End of the window that raised it, s (sim time)."""
+    window_start_s: float = math.nan
+    window_end_s: float = math.nan
+
+    @property
+    def location(self) -> str:
+        return location_of(self.supports)
+
+    def to_json(self) -> dict[str, Any]:
+        out = {
+            "pass": self.pass_id,
+            "location": self.location,
+            "supports": list(self.supports),
+            "depths_m": dict(self.depths_m),
+            "depth_sigma_m": dict(self.depth_sigma_m),
+            "shifts_percent": dict(self.shifts_percent),
+            "sensors_used": list(self.sensors_used),
+            "confidence": self.confidence,
+            "stamp": self.stamp,
+        }
+        assert tuple(out) == ALERT_JSON_KEYS
+        return out
+
+    @classmethod
+    def from_json(cls, d: dict[str, Any]) -> Alert:
+        return cls(
+            pass_id=int(d["pass"]),
+            supports=list(d["supports"]),
+            depths_m=dict(d["depths_m"]),
+            depth_sigma_m=dict(d["depth_sigma_m"]),
+            shifts_percent=dict(d["shifts_percent"]),
+            sensors_used=list(d.get("sensors_used", [])),
+            confidence=float(d.get("confidence", 0.0)),
+            stamp=float(d.get("stamp", 0.0)),
+        )
+
+    def text(self) -> str:
+        """The one-line form printed by ``scourwatch run`` and logged by the locator."""
+        shifts = ", ".join(f"{m} {v:+.2f} %" for m, v in self.shifts_percent.items() if not math.isnan(v))
+        where = {**SUPPORT_TITLES, "several": "several supports"}
+        depths = ", ".join(
+            f"{s} {self.depths_m[s]:.2f} ± {self.depth_sigma_m.get(s, math.nan):.2f} m"
+            for s in self.supports
+            if s in self.depths_m
+        )
+        return (
+            f"ALERT pass {self.pass_id}: scour at {where.get(self.location, self.location)} "
+            f"({depths or ', '.join(self.supports)}) — {shifts}; confidence {self.confidence:.2f}"
+        )
+
+    def to_msg(self, msg_type: Any, stamp: Any) -> Any:
+        """A ``scour_msgs/ScourAlert`` (``msg_type``) with header stamp ``stamp`` (a builtin Time)."""
+        msg = msg_type()
+        msg.header.stamp = stamp
+        msg.pass_id = self.pass_id
+        msg.location = LOCATION_CODE[self.location]
+        msg.supports = list(self.supports)
+        msg.modes = list(self.shifts_percent)
+        msg.shifts_percent = [float(v) for v in self.shifts_percent.values()]
+        msg.sensors_used = list(self.sensors_used)
+        msg.confidence = float(self.confidence)
+        msg.depths_m = [float(self.depths_m[s]) for s in self.supports]
+        msg.depth_sigma_m = [float(self.depth_sigma_m[s]) for s in self.supports]
+        msg.window_start_s, msg.window_end_s = float(self.window_start_s), float(self.window_end_s)
+        return msg
+
+    @classmethod
+    def from_msg(cls, msg: Any) -> Alert:
+        supports = list(msg.supports)
+        stamp = float(msg.header.stamp.sec) + 1e-9 * float(msg.header.stamp.nanosec)
+        return cls(
+            pass_id=int(msg.pass_id),
+            supports=supports,
+            depths_m=dict(zip(supports, (float(d) for d in msg.depths_m), strict=False)),
+            depth_sigma_m=dict(zip(supports, (float(d) for d in msg.depth_sigma_m), strict=False)),
+            shifts_percent={m: float(v) for m, v in zip(msg.modes, msg.shifts_percent, strict=False)},
+            sensors_used=list(msg.sensors_used),
+            confidence=float(msg.confidence),
+            stamp=stamp,
+            window_start_s=float(msg.window_start_s),
+            window_end_s=float(msg.window_end_s),
+        )
