@@ -160,7 +160,7 @@ def modal_operator(omega: Array, zeta: Array, scheme: Scheme) -> tuple[Array, Ar
 
 
 def sdof_period_ratio(omega: float, zeta: float, scheme: Scheme) -> float:
-    """Numerical / exact damped frequency of the scheme for one mode (period-error check)."""
+    """Numerical / exact damped frequency of the scheme for one mode (the period error of SPEC §3)."""
     A, _, _ = modal_operator(np.array([omega]), np.array([zeta]), scheme)
     lam = np.linalg.eigvals(A[0])
     principal = lam[np.argmax(np.abs(np.angle(lam)) * (np.abs(lam) > 1e-3))]

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field, fields
 from functools import lru_cache
 from typing import Any
@@ -69,6 +69,12 @@ class BridgeDynamics:
     sensor_nodes: tuple[int, ...]
     element_m: float
     deck_length_m: float
+
+    @property
+    def kernel_bridge(self) -> tuple[Any, ...]:
+        """What the compiled kernel needs of the bridge, in its order."""
+        return (self.A, self.B0, self.B1, self.phi_deck_uy, self.phi_deck_rz, self.phi_sensor,
+                self.d_uy, self.d_rz, self.deck_length_m, self.element_m)  # fmt: skip
 
 
 @lru_cache(maxsize=8)
@@ -216,7 +222,12 @@ class Pass:
             self.vehicle.K,
             Scheme.make(self.sim.integrator, self.sim.dt, self.sim.theta),
         )
-        self._Av, self._B0v, self._B1v = (np.ascontiguousarray(x) for x in stepper.operator())
+        Av, B0v, B1v = (np.ascontiguousarray(x) for x in stepper.operator())
+        veh = self.vehicle
+        self._truck = (Av, B0v, B1v, veh.axle_offsets, veh.tyre_stiffness, veh.static_axle_loads)
+        """The kernel's truck: step operator (12-state Wilson-θ), axle offsets, tyre stiffness, static loads."""
+        self._road = (self.road.x0_m, self.road.spacing_m, self.road.heights_m)
+        self._vbi = (self.sim.vbi_tolerance, self.sim.vbi_max_iterations, ABS_TOL_M)
 
     @property
     def duration_s(self) -> float:
@@ -300,13 +311,14 @@ class Pass:
                 wd = np.empty((m, 2))
                 it = np.empty(m, dtype=np.int32)
                 _run_steps(
-                    next_step, m, self.sim.dt, self.x_front0, self.spec.speed_m_per_s, veh.axle_offsets,
-                    d.deck_length_m, d.element_m, self.road.x0_m, self.road.spacing_m, self.road.heights_m,
-                    d.A, d.B0, d.B1, q, f_prev, self._Av, self._B0v, self._B1v, z, fv_prev, contact,
-                    veh.tyre_stiffness, veh.static_axle_loads, d.phi_deck_uy, d.phi_deck_rz, d.phi_sensor,
-                    d.d_uy, d.d_rz, self.sim.vbi_tolerance, self.sim.vbi_max_iterations, ABS_TOL_M, flags,
-                    acc, dsp, ax, pf, wd, it,
-                )  # fmt: skip
+                    (next_step, m, self.sim.dt, self.x_front0, self.spec.speed_m_per_s),
+                    self._road,
+                    d.kernel_bridge,
+                    self._truck,
+                    (q, f_prev, z, fv_prev, contact, flags),
+                    self._vbi,
+                    (acc, dsp, ax, pf, wd, it),
+                )
                 t = (next_step + 1 + np.arange(m, dtype=np.float64)) * self.sim.dt
                 pending.append(PassBlock(next_step + 1, t, acc, dsp, ax, pf, wd, it))
                 n_pending += m
@@ -322,9 +334,15 @@ class Pass:
             pending = [rest] if len(rest) else []
             n_pending = len(rest)
 
-    def run(self) -> PassResult:
-        """The whole pass as arrays (t, accel, disp, … and meta)."""
-        whole = _concat(list(self.blocks(block_size=1 << 16)))
+    def run(self, progress: Callable[[int], None] | None = None, block_size: int = 1 << 16) -> PassResult:
+        """The whole pass as arrays (t, accel, disp, … and meta); ``progress(n)`` hears each block's
+        sample count as it is computed (a progress bar)."""
+        blocks = []
+        for b in self.blocks(block_size=block_size):
+            blocks.append(b)
+            if progress is not None:
+                progress(len(b))
+        whole = _concat(blocks)
         return PassResult.from_block(whole, self.meta(whole.vbi_iterations))
 
 
@@ -335,10 +353,6 @@ def warm_up() -> None:
         PassSpec(speed_kmh=200.0, road_class="smooth"),
         sim=SimulationConfig(approach_m=0.0, free_vibration_s=0.0),
     ).run()
-
-
-def simulate_pass(spec: PassSpec, **kwargs: Any) -> PassResult:
-    return Pass(spec, **kwargs).run()
 
 
 def free_vibration(
@@ -358,18 +372,26 @@ def free_vibration(
     acc, dsp = np.empty((n_steps, n_s)), np.empty((n_steps, n_s))
     unused = np.empty((n_steps, 2))
     it = np.empty(n_steps, dtype=np.int32)
-    zero12 = np.zeros((12, 12))
     _run_steps(
-        0, n_steps, dt, -1e12, 0.0, np.zeros(2), dyn.deck_length_m, dyn.element_m, 0.0, 1.0, np.zeros(2),
-        dyn.A, dyn.B0, dyn.B1, q, np.zeros(n), zero12, zero12[:, :4], zero12[:, :4], np.zeros(12),
-        np.zeros(4), np.zeros(2), np.zeros(2), np.zeros(2), dyn.phi_deck_uy, dyn.phi_deck_rz,
-        dyn.phi_sensor, dyn.d_uy, dyn.d_rz, 0.01, 1, ABS_TOL_M, np.array([1, 0]),
-        acc, dsp, unused, unused.copy(), unused.copy(), it,
-    )  # fmt: skip
+        (0, n_steps, dt, -1e12, 0.0),
+        (0.0, 1.0, np.zeros(2)),
+        dyn.kernel_bridge,
+        _parked_truck(),
+        (q, np.zeros(n), np.zeros(12), np.zeros(4), np.zeros(2), np.array([1, 0])),
+        (0.01, 1, ABS_TOL_M),
+        (acc, dsp, unused, unused.copy(), unused.copy(), it),
+    )
     first_acc = dyn.phi_sensor @ (
         -(dyn.omega**2) * q0 - 2.0 * dyn.zeta * dyn.omega * (qd0 if qd0 is not None else 0.0)
     )
     return np.vstack([first_acc, acc]), np.vstack([dyn.phi_sensor @ q0, dsp])
+
+
+def _parked_truck() -> tuple[Array, ...]:
+    """A massless truck parked 10⁹ km before the bridge: the kernel's free vibration (flags[0] = 1
+    keeps the bridge moving; no axle ever reaches the deck, so nothing of the truck is used)."""
+    zero12 = np.zeros((12, 12))
+    return (zero12, zero12[:, :4], zero12[:, :4], np.zeros(2), np.zeros(2), np.zeros(2))
 
 
 def _concat(blocks: list[PassBlock]) -> PassBlock:
@@ -406,12 +428,23 @@ def _vehicle_step(Av, B0v, B1v, z, fv_prev, fv_new, zn):  # type: ignore[no-unty
 
 
 @numba.njit(cache=True)
-def _run_steps(  # type: ignore[no-untyped-def]
-    step0, n_steps, dt, x_front0, speed, offsets, deck_len, h_el, road_x0, road_dx, road_h,
-    A, B0, B1, q, f_prev, Av, B0v, B1v, z, fv_prev, contact, kt, w_static,
-    phi_uy, phi_rz, phi_s, d_uy, d_rz, tol, max_it, atol, flags,
-    out_acc, out_disp, out_ax, out_p, out_w, out_it,
-):  # fmt: skip
+def _run_steps(motion, road_args, bridge, truck, state, vbi, out):  # type: ignore[no-untyped-def]
+    """Advance the coupled vehicle–bridge system ``n_steps`` steps (the numeric kernel, one loop).
+
+    motion: (step0, n_steps, dt, x_front0, speed); road_args: (x0, spacing, heights);
+    bridge: ``BridgeDynamics.kernel_bridge``; truck: ``Pass._truck``; state (updated in place):
+    (modal state q (3 × n), modal force of the last step, truck state z (12), truck road force,
+    tyre contact forces, flags [bridge loaded, unconverged steps]); vbi: (tolerance, max
+    iterations, absolute floor, m); out (filled row by row): sensor accel, sensor disp, axle x,
+    contact force, deck deflection under the axles, VBI iterations.
+    """
+    step0, n_steps, dt, x_front0, speed = motion
+    road_x0, road_dx, road_h = road_args
+    A, B0, B1, phi_uy, phi_rz, phi_s, d_uy, d_rz, deck_len, h_el = bridge
+    Av, B0v, B1v, offsets, kt, w_static = truck
+    q, f_prev, z, fv_prev, contact, flags = state
+    tol, max_it, atol = vbi
+    out_acc, out_disp, out_ax, out_p, out_w, out_it = out
     n = A.shape[2]
     n_s = phi_s.shape[0]
     n_deck = phi_uy.shape[0]

@@ -100,7 +100,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     from bridge_model.fem.bridge import assemble
     from bridge_model.fem.modes import summarise
     from scour_sim_node.config import PassSpec, SimulationConfig
-    from scour_sim_node.vbi import Pass, PassResult, _concat
+    from scour_sim_node.vbi import Pass
 
     config = _load_bridge_config(args.config)
     scour = ScourState.parse(args.scour)
@@ -115,15 +115,10 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         raise UsageError(f"--out {out}: directory {out.parent} does not exist")
     t0 = time.perf_counter()
     p = Pass(spec, bridge=config, sim=sim)
-    blocks = []
     with tqdm(total=p.n_samples, unit="sample", unit_scale=True, delay=1.0, file=sys.stderr,
               desc="simulating", leave=False) as bar:  # fmt: skip
-        for b in p.blocks(block_size=4096):
-            blocks.append(b)
-            bar.update(len(b))
-    whole = _concat(blocks)
+        r = p.run(progress=bar.update, block_size=4096)
     wall = time.perf_counter() - t0
-    r = PassResult.from_block(whole, p.meta(whole.vbi_iterations))
     r.save_npz(str(out))
     m = r.meta
     print(

@@ -180,181 +180,269 @@ def node_commands(
     return out
 
 
-def run_graph(
-    scenario_path: Path,
-    params_file: Path | None = None,
-    domain_id: int = 42,
-    log_dir: Path = Path("out/logs"),
-    stats_dir: Path | None = None,
-    on_alert: Any = None,
-    timeout_s: float | None = None,
-    extra_args: dict[str, list[str]] | None = None,
-    bag: Path | None = None,
-    replay: Path | None = None,
-    rate: float = 1.0,
-    max_restarts: int = 3,
-    backoff_s: float = 0.5,
-    on_event: Any = None,
-    wrappers: dict[str, list[str]] | None = None,
-) -> RunResult:
-    """Start the graph and watch it until every pass is processed. A sensor or the locator that
-    dies is restarted up to ``max_restarts`` times, after ``backoff_s`` × 2^attempt (logged, and
-    reported through ``on_event``); a node out of restarts, the sim or the recorder failing
-    fails the run."""
-    scenario = Scenario.from_yaml(scenario_path)
-    env = localhost_defaults(domain_id=domain_id)
-    os.environ.update(env)  # the launcher's own monitor node too
-    log_dir.mkdir(parents=True, exist_ok=True)
-    if stats_dir is not None:
-        stats_dir.mkdir(parents=True, exist_ok=True)
-    commands = node_commands(
-        scenario_path, scenario, params_file, stats_dir, extra_args or {}, bag, replay, rate
+@dataclass(frozen=True)
+class RunOptions:
+    """How ``run_graph`` starts and watches the graph (``scourwatch run``'s flags)."""
+
+    scenario_path: Path
+    params_file: Path | None = None
+    domain_id: int = 42
+    log_dir: Path = Path("out/logs")
+    stats_dir: Path | None = None
+    """Each node writes its per-topic message counts here at exit (None: not asked)."""
+    timeout_s: float | None = None
+    """None: ``default_timeout_s`` of the scenario."""
+    extra_args: dict[str, list[str]] = field(default_factory=dict)
+    """More ROS arguments per node name."""
+    bag: Path | None = None
+    replay: Path | None = None
+    rate: float = 1.0
+    """Replay pace (× the recording's)."""
+    max_restarts: int = 3
+    backoff_s: float = 0.5
+    """A restart waits backoff_s × 2^attempt."""
+    wrappers: dict[str, list[str]] = field(default_factory=dict)
+    """A command prefix per node name (``--wrap``: start it on another host or namespace)."""
+
+
+TIMEOUT_BASE_S = 120.0
+"""Start-up allowance of a run: imports, discovery, the numba cache, the first FE inversion."""
+APPROACH_M, EXIT_M = 100.0, 60.0
+"""Road a pass covers besides its free vibration: the approach and the deck plus the truck's exit."""
+PACE_FLOOR = 2.0
+"""The timeout assumes the graph keeps at least this × real time."""
+
+
+def default_timeout_s(scenario: Scenario) -> float:
+    """Wall time a run may take before it is called stuck."""
+    simulated = sum(
+        (APPROACH_M + EXIT_M) / (p.speed_kmh / 3.6) + scenario.free_vibration_s for p in scenario.passes
     )
-    unknown = set(wrappers or {}) - {name for name, _ in commands}
+    return TIMEOUT_BASE_S + simulated / PACE_FLOOR
+
+
+class Supervisor:
+    """Starts the node processes and restarts those that may come back (the respawn policy of
+    ros2/launch's process action): a sensor or the locator that dies returns after
+    ``backoff_s`` × 2^attempt, at most ``max_restarts`` times; anything else failing fails the run."""
+
+    def __init__(self, nodes: list[NodeProcess], env: dict[str, str], max_restarts: int, backoff_s: float):
+        self.nodes, self.env = nodes, env
+        self.max_restarts, self.backoff_s = max_restarts, backoff_s
+        self.failed: list[str] = []
+        self.restarts: list[dict[str, Any]] = []
+        self.t0 = time.monotonic()
+
+    def start(self, ready: Any) -> None:
+        """Start every node; ``ready(node)`` blocks until a node that must listen first does."""
+        self.t0 = time.monotonic()
+        for n in self.nodes:
+            n.start(self.env)
+            ready(n)
+
+    def poll(self) -> list[str]:
+        """Restart what is due, schedule restarts of what died; what happened, as log lines."""
+        events = []
+        now = time.monotonic()
+        for n in self.nodes:
+            rc = n.returncode
+            if n.restart_at is not None and now >= n.restart_at:
+                n.restart_at = None
+                n.start(self.env)
+            elif rc is not None and rc != 0 and n.restart_at is None and n.name not in self.failed:
+                if n.restartable and n.restarts < self.max_restarts:
+                    delay = self.backoff_s * 2**n.restarts
+                    n.restarts += 1
+                    n.restart_at = now + delay
+                    self.restarts.append(
+                        {"node": n.name, "exit": rc, "attempt": n.restarts, "backoff_s": delay,
+                         "t_s": round(now - self.t0, 3)}
+                    )  # fmt: skip
+                    events.append(
+                        f"{n.name} exited with status {rc}; "
+                        f"restart {n.restarts}/{self.max_restarts} in {delay:g} s"
+                    )
+                else:
+                    self.failed.append(n.name)
+        return events
+
+    @property
+    def locator_restarted(self) -> bool:
+        return any(e["node"] == "scour_locator" for e in self.restarts)
+
+    def stop(self, interrupted: bool) -> None:
+        """Stop everything, the recorder last (so it holds what the others published); a node
+        that then exits badly (not by our signal) is counted failed."""
+        _stop([n for n in self.nodes if n.name != "scour_record"])
+        _stop([n for n in self.nodes if n.name == "scour_record"])
+        for n in self.nodes:
+            if (
+                n.returncode not in (0, None, -signal.SIGINT, 130)
+                and n.name not in self.failed
+                and not interrupted
+            ):
+                self.failed.append(n.name)
+            if n.log:
+                n.log.close()
+
+
+class Monitor:
+    """The launcher's own small node: it hears alerts, modal estimates, the clock and the
+    recorder's diagnostics, and keeps what it heard in a ``RunResult``."""
+
+    def __init__(self, result: RunResult, on_alert: Any = None, on_event: Any = None) -> None:
+        import rclpy
+        from rosgraph_msgs.msg import Clock
+        from scour_msgs.msg import ModalEstimates, ScourAlert
+
+        self.result, self.on_alert, self.on_event = result, on_alert, on_event
+        rclpy.init(args=[])
+        self.node = rclpy.create_node("scourwatch_run")
+        sub = self.node.create_subscription
+        sub(ScourAlert, contract.ALERTS.name, self._alert, qos_profile(contract.ALERTS.qos))
+        sub(ModalEstimates, contract.MODES.name, self._modes, qos_profile(contract.MODES.qos))
+        sub(Clock, contract.CLOCK_TOPIC.name, self._clock, qos_profile(contract.CLOCK_TOPIC.qos))
+        diag = contract.message_type(contract.DIAGNOSTICS.type)
+        sub(diag, contract.DIAGNOSTICS.name, self._diagnostics, qos_profile(contract.DIAGNOSTICS.qos))
+
+    def _alert(self, msg: Any) -> None:
+        a = Alert.from_msg(msg)
+        if any(x.pass_id == a.pass_id for x in self.result.alerts):
+            return
+        self.result.alerts.append(a)
+        if self.on_alert:
+            self.on_alert(a)
+
+    def _modes(self, msg: Any) -> None:
+        self.result.windows[int(msg.pass_id)] = {"ok": bool(msg.window_ok), "reason": msg.reason}
+        self.result.last_window_wall = time.monotonic()
+
+    def _diagnostics(self, msg: Any) -> None:
+        for st in msg.status:
+            if st.name == "scour_record" and st.level[0] >= 2 and not self.result.recording_error:
+                self.result.recording_error = st.message
+                if self.on_event:
+                    self.on_event(f"scour_record: {st.message}")
+
+    def _clock(self, msg: Any) -> None:
+        if self.result.first_block_wall is None:
+            self.result.first_block_wall = time.monotonic()
+
+    def spin(self, seconds: float) -> None:
+        import rclpy
+
+        rclpy.spin_once(self.node, timeout_sec=seconds)
+
+    def wait_for_recorder(self, n: NodeProcess, t0: float, limit_s: float = 60.0) -> None:
+        """The recorder listens before anyone talks: wait for its subscriptions."""
+        if n.name != "scour_record":
+            return
+        while self.node.count_subscribers(contract.DIAGNOSTICS.name) < 1 and n.returncode is None:
+            if time.monotonic() - t0 > limit_s:
+                raise TimeoutError(f"the recorder did not come up within {limit_s:g} s")
+            time.sleep(0.05)
+
+    def close(self) -> None:
+        import rclpy
+
+        self.node.destroy_node()
+        rclpy.try_shutdown()
+
+
+def build_nodes(options: RunOptions, scenario: Scenario) -> list[NodeProcess]:
+    """Every node process of the graph, with the locator's baseline-file policy applied."""
+    commands = node_commands(
+        options.scenario_path, scenario, options.params_file, options.stats_dir, options.extra_args,
+        options.bag, options.replay, options.rate,
+    )  # fmt: skip
+    unknown = set(options.wrappers) - {name for name, _ in commands}
     if unknown:
         raise ValueError(f"--wrap: no node named {', '.join(sorted(unknown))}")
-    keep = _locator_baseline_files(params_file, log_dir)
-    nodes = [
+    keep = _locator_baseline_files(options.params_file, options.log_dir)
+    return [
         NodeProcess(
             name,
-            (wrappers or {}).get(name, []) + cmd + (keep[0] if name == "scour_locator" else []),
-            log_dir / f"{name}.log",
+            options.wrappers.get(name, []) + cmd + (keep[0] if name == "scour_locator" else []),
+            options.log_dir / f"{name}.log",
             restart_args=keep[1] if name == "scour_locator" else [],
         )
         for name, cmd in commands
     ]
-    simulated = sum(
-        100.0 / (p.speed_kmh / 3.6) + 60.0 / (p.speed_kmh / 3.6) + scenario.free_vibration_s
-        for p in scenario.passes
-    )
-    timeout_s = timeout_s if timeout_s is not None else 120.0 + simulated / 2.0
 
-    import rclpy
+
+def run_graph(options: RunOptions, on_alert: Any = None, on_event: Any = None) -> RunResult:
+    """Start the graph and watch it until every pass is processed (or it fails, times out or is
+    interrupted). ``on_alert(Alert)`` hears each alert as it comes, ``on_event(str)`` restarts and
+    recording trouble."""
     from rclpy.executors import ExternalShutdownException
-    from rosgraph_msgs.msg import Clock
-    from scour_msgs.msg import ModalEstimates, ScourAlert
 
+    scenario = Scenario.from_yaml(options.scenario_path)
+    env = localhost_defaults(domain_id=options.domain_id)
+    os.environ.update(env)  # the launcher's own monitor node too
+    options.log_dir.mkdir(parents=True, exist_ok=True)
+    if options.stats_dir is not None:
+        options.stats_dir.mkdir(parents=True, exist_ok=True)
+    nodes = build_nodes(options, scenario)
+    timeout_s = options.timeout_s if options.timeout_s is not None else default_timeout_s(scenario)
     result = RunResult()
-    rclpy.init(args=[])
-    monitor = rclpy.create_node("scourwatch_run")
-
-    def alert_cb(msg: Any) -> None:
-        a = Alert.from_msg(msg)
-        if any(x.pass_id == a.pass_id for x in result.alerts):
-            return
-        result.alerts.append(a)
-        if on_alert:
-            on_alert(a)
-
-    def modes_cb(msg: Any) -> None:
-        result.windows[int(msg.pass_id)] = {"ok": bool(msg.window_ok), "reason": msg.reason}
-        result.last_window_wall = time.monotonic()
-
-    def diagnostics_cb(msg: Any) -> None:
-        for st in msg.status:
-            if st.name == "scour_record" and st.level[0] >= 2 and not result.recording_error:
-                result.recording_error = st.message
-                if on_event:
-                    on_event(f"scour_record: {st.message}")
-
-    def clock_cb(msg: Any) -> None:
-        if result.first_block_wall is None:
-            result.first_block_wall = time.monotonic()
-
-    q = qos_profile
-    monitor.create_subscription(ScourAlert, contract.ALERTS.name, alert_cb, q(contract.ALERTS.qos))
-    monitor.create_subscription(ModalEstimates, contract.MODES.name, modes_cb, q(contract.MODES.qos))
-    monitor.create_subscription(Clock, contract.CLOCK_TOPIC.name, clock_cb, q(contract.CLOCK_TOPIC.qos))
-    monitor.create_subscription(
-        contract.message_type(contract.DIAGNOSTICS.type),
-        contract.DIAGNOSTICS.name,
-        diagnostics_cb,
-        q(contract.DIAGNOSTICS.qos),
-    )
-    t0 = time.monotonic()
+    monitor = Monitor(result, on_alert, on_event)
+    supervisor = Supervisor(nodes, env, options.max_restarts, options.backoff_s)
     try:
-        for n in nodes:
-            n.start(env)
-            if n.name == "scour_record":
-                # The recorder listens before anyone talks: wait for its subscriptions.
-                while monitor.count_subscribers(contract.DIAGNOSTICS.name) < 1 and n.returncode is None:
-                    if time.monotonic() - t0 > 60:
-                        raise TimeoutError("the recorder did not come up within 60 s")
-                    time.sleep(0.05)
-        while True:
-            rclpy.spin_once(monitor, timeout_sec=0.1)
-            now = time.monotonic()
-            for n in nodes:
-                rc = n.returncode
-                if n.restart_at is not None and now >= n.restart_at:
-                    n.restart_at = None
-                    n.start(env)
-                elif rc is not None and rc != 0 and n.restart_at is None and n.name not in result.failed:
-                    if n.restartable and n.restarts < max_restarts:
-                        delay = backoff_s * 2**n.restarts
-                        n.restarts += 1
-                        n.restart_at = now + delay
-                        event = {
-                            "node": n.name,
-                            "exit": rc,
-                            "attempt": n.restarts,
-                            "backoff_s": delay,
-                            "t_s": round(now - t0, 3),
-                        }
-                        result.restarts.append(event)
-                        if on_event:
-                            on_event(
-                                f"{n.name} exited with status {rc}; restart {n.restarts}/{max_restarts} "
-                                f"in {delay:g} s"
-                            )
-                    else:
-                        result.failed.append(n.name)
-            if result.failed:
-                break
-            last = len(scenario.passes) - 1
-            locator_restarted = any(e["node"] == "scour_locator" for e in result.restarts)
-            if locator_restarted and last in result.windows and len(result.windows) < len(scenario.passes):
-                # Passes whose data reached only a locator that died: nobody will report them.
-                result.lost_passes = sorted(set(range(len(scenario.passes))) - set(result.windows))
-                if on_event:
-                    on_event(f"passes lost to the locator's restart: {result.lost_passes}")
-            if len(result.windows) >= len(scenario.passes) or result.lost_passes:
-                t_end = time.monotonic() + 0.5  # the last alert may trail its modal estimates
-                while time.monotonic() < t_end:
-                    rclpy.spin_once(monitor, timeout_sec=0.05)
-                break
-            if time.monotonic() - t0 > timeout_s:
-                result.timed_out = True
-                break
+        supervisor.start(lambda n: monitor.wait_for_recorder(n, supervisor.t0))
+        _watch(scenario, supervisor, monitor, result, timeout_s, on_event)
     except (KeyboardInterrupt, ExternalShutdownException):
         result.interrupted = True
     finally:
-        result.wall_s = time.monotonic() - t0
-        for n in nodes:
-            cpu = n.cpu_seconds()
-            if cpu is not None:
-                result.cpu_s[n.name] = cpu
-        # The recorder stops last, so it holds everything the others published.
-        _stop([n for n in nodes if n.name != "scour_record"])
-        _stop([n for n in nodes if n.name == "scour_record"])
-        for n in nodes:
-            if (
-                n.returncode not in (0, None, -signal.SIGINT, 130)
-                and n.name not in result.failed
-                and not result.interrupted
-            ):
-                result.failed.append(n.name)
-            if n.log:
-                n.log.close()
-        monitor.destroy_node()
-        rclpy.try_shutdown()
-    if stats_dir is not None:
-        for f in sorted(stats_dir.glob("*.json")):
-            try:
-                result.stats[f.stem] = json.loads(f.read_text())
-            except ValueError:
-                result.stats[f.stem] = {"error": "unreadable"}
+        result.wall_s = time.monotonic() - supervisor.t0
+        result.cpu_s = {n.name: cpu for n in nodes if (cpu := n.cpu_seconds()) is not None}
+        supervisor.stop(result.interrupted)
+        result.failed, result.restarts = supervisor.failed, supervisor.restarts
+        monitor.close()
+    if options.stats_dir is not None:
+        result.stats = _read_stats(options.stats_dir)
     return result
+
+
+def _watch(
+    scenario: Scenario,
+    supervisor: Supervisor,
+    monitor: Monitor,
+    result: RunResult,
+    timeout_s: float,
+    on_event: Any,
+) -> None:
+    """Until every pass is reported, a node fails, the passes left can no longer come, or time's up."""
+    n_passes = len(scenario.passes)
+    while True:
+        monitor.spin(0.1)
+        for text in supervisor.poll():
+            if on_event:
+                on_event(text)
+        if supervisor.failed:
+            return
+        if supervisor.locator_restarted and n_passes - 1 in result.windows and len(result.windows) < n_passes:
+            # Passes whose data reached only a locator that died: nobody will report them.
+            result.lost_passes = sorted(set(range(n_passes)) - set(result.windows))
+            if on_event:
+                on_event(f"passes lost to the locator's restart: {result.lost_passes}")
+        if len(result.windows) >= n_passes or result.lost_passes:
+            t_end = time.monotonic() + 0.5  # the last alert may trail its modal estimates
+            while time.monotonic() < t_end:
+                monitor.spin(0.05)
+            return
+        if time.monotonic() - supervisor.t0 > timeout_s:
+            result.timed_out = True
+            return
+
+
+def _read_stats(stats_dir: Path) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for f in sorted(stats_dir.glob("*.json")):
+        try:
+            out[f.stem] = json.loads(f.read_text())
+        except ValueError:
+            out[f.stem] = {"error": "unreadable"}
+    return out
 
 
 def _locator_baseline_files(params_file: Path | None, log_dir: Path) -> tuple[list[str], list[str]]:

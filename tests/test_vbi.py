@@ -8,7 +8,7 @@ from bridge_model.config import BridgeConfig, ScourState
 from bridge_model.fem.bridge import UX, UY, assemble
 from bridge_model.fem.modes import summarise
 from scour_sim_node.config import PassSpec, SimulationConfig
-from scour_sim_node.integrate import DirectStepper, Scheme, modal_operator
+from scour_sim_node.integrate import DirectStepper, Scheme, modal_operator, sdof_period_ratio
 from scour_sim_node.vbi import Pass, bridge_dynamics, free_vibration
 
 CFG = BridgeConfig()
@@ -251,3 +251,11 @@ def test_operator_of_modal_and_direct_schemes_agree():
             np.testing.assert_allclose(A[k], Ad[np.ix_(idx, idx)], atol=1e-12)
             np.testing.assert_allclose(B0[k], B0d[idx, k], atol=1e-15)
             np.testing.assert_allclose(B1[k], B1d[idx, k], atol=1e-15)
+
+
+@pytest.mark.parametrize(("dt", "spec_ratio"), [(0.005, 0.960), (0.002, 0.993), (0.001, 0.998)])
+def test_wilson_theta_period_error_is_the_spec_s(dt, spec_ratio):
+    """SPEC §3: Wilson-θ (θ = 1.4) at 16 Hz gives frequency ratios 0.960 / 0.993 / 0.998 at
+    Δt = 5 / 2 / 1 ms (measured there on a frame model); one undamped mode, to the SPEC's 3 digits."""
+    ratio = sdof_period_ratio(2 * np.pi * 16.0, 0.0, Scheme.make("wilson", dt, 1.4))
+    assert ratio == pytest.approx(spec_ratio, abs=6e-4)

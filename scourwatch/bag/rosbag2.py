@@ -383,7 +383,7 @@ def _scan(path: Path) -> tuple[list[Any], dict[int, Any], dict[int, Any], list[s
     channels, and the problems found (what and at which byte; a missing footer is one).
     """
     from mcap.exceptions import McapError
-    from mcap.records import Channel, Chunk, DataEnd, Footer, Message, Schema
+    from mcap.records import Channel, Chunk, Footer, Message, Schema
     from mcap.stream_reader import StreamReader, breakup_chunk
 
     problems: list[str] = []
@@ -432,8 +432,6 @@ def _scan(path: Path) -> tuple[list[Any], dict[int, Any], dict[int, Any], list[s
             channels[rec.id] = rec
         elif isinstance(rec, Message):
             loose.append(rec)
-        elif isinstance(rec, (DataEnd,)):
-            pass
         elif isinstance(rec, Footer):
             complete = True
     if loose:
@@ -561,7 +559,7 @@ def export_csv(folder: str | Path, topic: str, out: str | Path) -> int:
             with open(f, "rb") as mf:
                 reader = make_reader(mf, decoder_factories=[DecoderFactory()])
                 for schema, _, message, msg in reader.iter_decoded_messages(topics=[topic]):
-                    if schema.name == "scour_msgs/msg/AccelBlock":
+                    if schema is not None and schema.name == "scour_msgs/msg/AccelBlock":
                         if not header_done:
                             w.writerow(["pass_id", "sample_index", "time_s", "accel_m_s2", "log_time_ns"])
                             header_done = True
