@@ -32,7 +32,7 @@ test-net: install
 lint: install
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
-	$(VENV)/bin/mypy scour_sim_node sensor_nodes locator_node msgs_schema
+	$(VENV)/bin/mypy bridge_model scour_sim_node sensor_nodes locator_node msgs_schema scour_ros scourwatch bench
 
 demo: install
 	$(VENV)/bin/scourwatch modes

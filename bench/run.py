@@ -19,15 +19,17 @@ import platform
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from bridge_model.config import BridgeConfig, ScourState
+from bridge_model.names import SENSOR_NAMES
 from scour_sim_node.config import PassSpec, SimulationConfig
 from scour_sim_node.vbi import Pass, bridge_dynamics
 
 
-def machine() -> dict[str, object]:
+def machine() -> dict[str, Any]:
     cpu = ""
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
@@ -97,15 +99,8 @@ def _import_opensees():  # type: ignore[no-untyped-def]
     return ops
 
 
-def bench_opensees(speed_kmh: float, n_steps: int) -> dict[str, object]:
-    """Moving axle loads over the deck of the same FE model, Δt = 1 ms, full order."""
-    try:
-        ops = _import_opensees()
-    except Exception as exc:
-        return {"available": False, "reason": f"openseespy not importable: {exc}"}
-    cfg = BridgeConfig()
-    sim = SimulationConfig()
-    dyn = bridge_dynamics(cfg, ScourState(), sim)
+def _opensees_model(ops: Any, cfg: BridgeConfig, dyn: Any, sim: SimulationConfig) -> str:
+    """The very mesh, springs, toe fixity and Rayleigh damping of ``dyn`` in OpenSees; its integrator."""
     mesh = dyn.model.mesh
     E, rho = cfg.material.E, cfg.material.rho
     ops.wipe()
@@ -154,7 +149,19 @@ def bench_opensees(speed_kmh: float, n_steps: int) -> dict[str, object]:
         ops.integrator("Newmark", 0.5, 0.25)
     ops.analysis("Transient")
     ops.timeSeries("Constant", 1)
+    return integrator
 
+
+def bench_opensees(speed_kmh: float, n_steps: int) -> dict[str, Any]:
+    """Moving axle loads over the deck of the same FE model, Δt = 1 ms, full order."""
+    try:
+        ops = _import_opensees()
+    except Exception as exc:
+        return {"available": False, "reason": f"openseespy not importable: {exc}"}
+    cfg = BridgeConfig()
+    sim = SimulationConfig()
+    dyn = bridge_dynamics(cfg, ScourState(), sim)
+    integrator = _opensees_model(ops, cfg, dyn, sim)
     v = speed_kmh / 3.6
     h = cfg.mesh.element_m
     loads = np.array([50.5e3, 97.6e3])
@@ -170,16 +177,16 @@ def bench_opensees(speed_kmh: float, n_steps: int) -> dict[str, object]:
             x = x_front + off
             if not 0.0 <= x <= cfg.geometry.deck_length_m:
                 continue
-            e = min(int(x / h), round(cfg.geometry.deck_length_m / h) - 1)
-            xi = (x - e * h) / h
+            el = min(int(x / h), round(cfg.geometry.deck_length_m / h) - 1)
+            xi = (x - el * h) / h
             N = [
                 1 - 3 * xi**2 + 2 * xi**3,
                 h * (xi - 2 * xi**2 + xi**3),
                 3 * xi**2 - 2 * xi**3,
                 h * (xi**3 - xi**2),
             ]
-            ops.load(e + 1, 0.0, -P * N[0], -P * N[1])
-            ops.load(e + 2, 0.0, -P * N[2], -P * N[3])
+            ops.load(el + 1, 0.0, -P * N[0], -P * N[1])
+            ops.load(el + 2, 0.0, -P * N[2], -P * N[3])
         if ops.analyze(1, sim.dt) != 0:
             return {"available": True, "failed_at_step": n}
         disp.append(ops.nodeDisp(s2 + 1, 1))
@@ -198,7 +205,7 @@ def bench_opensees(speed_kmh: float, n_steps: int) -> dict[str, object]:
     }
 
 
-def bench_graph(speed_kmh: float = 30.0) -> dict[str, object]:
+def bench_graph(speed_kmh: float = 30.0) -> dict[str, Any]:
     """One pass end to end through every node process (unpaced), zero-loss check, CPU per node."""
     import tempfile
 
@@ -207,7 +214,7 @@ def bench_graph(speed_kmh: float = 30.0) -> dict[str, object]:
         import scour_msgs  # noqa: F401
     except ImportError as exc:
         return {"available": False, "reason": f"ROS 2 not installed: {exc}"}
-    from scourwatch.launch import run_graph
+    from scourwatch.launch import RunOptions, run_graph
 
     tmp = Path(tempfile.mkdtemp(prefix="scourwatch-bench-"))
     scenario = tmp / "one_pass.yaml"
@@ -217,7 +224,9 @@ def bench_graph(speed_kmh: float = 30.0) -> dict[str, object]:
     )
     params = tmp / "params.yaml"
     params.write_text("scour_sim:\n  ros__parameters:\n    realtime_factor: 0.0\n")
-    result = run_graph(scenario, params, domain_id=88, log_dir=tmp / "logs", stats_dir=tmp / "stats")
+    result = run_graph(
+        RunOptions(scenario, params, domain_id=88, log_dir=tmp / "logs", stats_dir=tmp / "stats")
+    )
     if result.failed or result.first_block_wall is None or result.last_window_wall is None:
         return {"available": True, "failed": result.failed, "logs": str(tmp / "logs")}
     p = Pass(
@@ -226,7 +235,7 @@ def bench_graph(speed_kmh: float = 30.0) -> dict[str, object]:
     simulated = p.duration_s
     wall = result.last_window_wall - result.first_block_wall
     stats = result.stats
-    raw = [f"/bridge/raw/{s}" for s in ("S1", "S2", "S3", "S4")]
+    raw = [f"/bridge/raw/{s}" for s in SENSOR_NAMES]
     published = sum(stats["scour_sim"]["published"][t] for t in raw)
     received = sum(stats["scour_locator"]["received"].get(t.replace("raw", "sensor"), 0) for t in raw)
     sensor_received = sum(stats[f"scour_sensor_{t[-2:]}"]["received"].get(t, 0) for t in raw)
@@ -254,7 +263,7 @@ def main() -> int:
     ops = bench_opensees(30.0, args.opensees_steps)
     graph = bench_graph()
     main_row = rows[0]
-    results: dict[str, object] = {
+    results: dict[str, Any] = {
         "vbi_realtime_factor": main_row["realtime_factor"],
         "step_us": main_row["step_us"],
         "mean_vbi_iterations": main_row["mean_vbi_iterations"],

@@ -17,6 +17,7 @@ import numpy as np
 from bridge_model.config import BridgeConfig
 from bridge_model.fem.bridge import assemble
 from bridge_model.fem.modes import summarise
+from bridge_model.names import SUPPORTS
 from locator_node.baseline import Baseline
 from locator_node.buffer import SensorBuffer, WindowError
 from locator_node.locate import Locator, LocatorConfig
@@ -218,7 +219,7 @@ class LocatorNode(ScourNode):
     def _warm(self) -> None:
         """Each support's shift-versus-depth curves (~0.5 s of eigen-solves), before the first alarm."""
         model = self.locator.shift_model
-        for support in ("lhs", "pier", "rhs"):
+        for support in SUPPORTS:
             for mode in ("M1", "M4", "M5", "M6"):
                 model.curve(support, mode)
 

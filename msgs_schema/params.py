@@ -15,6 +15,8 @@ from typing import Any
 
 import yaml
 
+from bridge_model.names import SENSOR_NAMES
+
 
 class ParamError(ValueError):
     """A parameter (file) that cannot be used; the message names the field."""
@@ -62,7 +64,7 @@ NODES: dict[str, dict[str, Param]] = {
         "subscribers_per_sensor_topic": Param(1, "locators + recorders to wait for on sensor topics", 0),
     },
     "scour_sensor": {
-        "sensor_id": Param("S1", "S1..S4", choices=("S1", "S2", "S3", "S4")),
+        "sensor_id": Param("S1", "S1..S4", choices=SENSOR_NAMES),
         "snr": Param(10.0, "power SNR against the reference pass (sensor_nodes.noise)", 1e-6, 1e12),
         "seed": Param(0, "seed of this sensor's noise", 0),
         "reference_power": Param(

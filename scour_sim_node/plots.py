@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -28,16 +29,11 @@ def amplitude_spectrum(x: NDArray[np.float64], dt: float) -> tuple[NDArray[np.fl
 
 
 def plot_pass(p: Pass, r: PassResult, out: Path, eigen_hz: dict[str, float] | None = None) -> list[Path]:
-    plt = _pyplot()
+    """The pass's sensor histories, spectra and road/tyre forces as PNGs in ``out``."""
     out.mkdir(parents=True, exist_ok=True)
-    names = [s.name for s in p.sim.sensors]
-    dt = p.sim.dt
-    t_on, t_dep = r.meta["front_enters_s"], r.departure_time
-    i_on, i_dep = round(t_on / dt), round(t_dep / dt)
     title = f"{p.spec.speed_kmh:g} km/h, road {p.spec.road_class}, seed {p.spec.seed}, scour " + ", ".join(
         f"{k} {v:g} m" for k, v in p.spec.scour.as_dict().items()
     )
-    written = []
 
     def mark_modes(ax, fmax: float) -> None:  # type: ignore[no-untyped-def]
         for m, f in (eigen_hz or {}).items():
@@ -45,7 +41,20 @@ def plot_pass(p: Pass, r: PassResult, out: Path, eigen_hz: dict[str, float] | No
                 ax.axvline(f, color="0.6", ls=":", lw=0.8)
                 ax.text(f, ax.get_ylim()[1], m, fontsize=7, ha="center", va="bottom", color="0.4")
 
-    # Fig. 7: displacement and acceleration histories while the truck is on the bridge (+2 s).
+    return [
+        _plot_histories(p, r, out, title, mark_modes),
+        _plot_spectra(p, r, out, title, mark_modes),
+        _plot_vehicle_road(p, r, out, title, mark_modes),
+    ]
+
+
+def _plot_histories(p: Pass, r: PassResult, out: Path, title: str, mark_modes: Any) -> Path:
+    """Fig. 7: displacement and acceleration histories while the truck is on the bridge (+2 s)."""
+    plt = _pyplot()
+    names = [s.name for s in p.sim.sensors]
+    dt = p.sim.dt
+    t_on, t_dep = r.meta["front_enters_s"], r.departure_time
+    i_on, i_dep = round(t_on / dt), round(t_dep / dt)
     sl = slice(i_on, min(i_dep + int(2.0 / dt), len(r.t)))
     fig, axes = plt.subplots(3, 1, figsize=(11, 9), sharex=True)
     for j, n in enumerate(names):
@@ -64,11 +73,19 @@ def plot_pass(p: Pass, r: PassResult, out: Path, eigen_hz: dict[str, float] | No
         ax.grid(alpha=0.3)
     axes[0].set_title(f"Sensor responses (paper Fig. 7) — {title}; -- rear axle leaves")
     fig.tight_layout()
-    written.append(out / "histories.png")
-    fig.savefig(written[-1], dpi=100)
+    path = out / "histories.png"
+    fig.savefig(path, dpi=100)
     plt.close(fig)
+    return path
 
-    # Fig. 8: spectra of the forced part; Fig. 10/11: with and without the free part.
+
+def _plot_spectra(p: Pass, r: PassResult, out: Path, title: str, mark_modes: Any) -> Path:
+    """Figs. 8, 10, 11: spectra of the forced part, forced + free, and free only."""
+    plt = _pyplot()
+    names = [s.name for s in p.sim.sensors]
+    dt = p.sim.dt
+    t_on, t_dep = r.meta["front_enters_s"], r.departure_time
+    i_on, i_dep = round(t_on / dt), round(t_dep / dt)
     forced = r.accel[i_on:i_dep]
     free = r.accel[i_dep:]
     both = r.accel[i_on:]
@@ -87,11 +104,16 @@ def plot_pass(p: Pass, r: PassResult, out: Path, eigen_hz: dict[str, float] | No
     axes[-1].set_xlabel("frequency (Hz)")
     axes[0].set_title(f"Acceleration spectra (paper Figs. 8, 10, 11) — {title}", pad=14)
     fig.tight_layout()
-    written.append(out / "spectra.png")
-    fig.savefig(written[-1], dpi=100)
+    path = out / "spectra.png"
+    fig.savefig(path, dpi=100)
     plt.close(fig)
+    return path
 
-    # Vehicle and road: the profile under the axles and the tyre forces (VBI).
+
+def _plot_vehicle_road(p: Pass, r: PassResult, out: Path, title: str, mark_modes: Any) -> Path:
+    """The road profile under the axles and the tyre forces (VBI)."""
+    plt = _pyplot()
+    i_dep = round(r.departure_time / p.sim.dt)
     fig, axes = plt.subplots(2, 1, figsize=(11, 6.5))
     axes[0].plot(p.road.x, p.road.heights_m * 1e3, lw=0.7, color="C0")
     axes[0].axvspan(0, p.bridge_config.geometry.deck_length_m, color="C1", alpha=0.15, label="bridge deck")
@@ -111,7 +133,7 @@ def plot_pass(p: Pass, r: PassResult, out: Path, eigen_hz: dict[str, float] | No
     for ax in axes:
         ax.grid(alpha=0.3)
     fig.tight_layout()
-    written.append(out / "vehicle_road.png")
-    fig.savefig(written[-1], dpi=100)
+    path = out / "vehicle_road.png"
+    fig.savefig(path, dpi=100)
     plt.close(fig)
-    return written
+    return path

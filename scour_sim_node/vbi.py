@@ -225,7 +225,7 @@ class Pass:
         Av, B0v, B1v = (np.ascontiguousarray(x) for x in stepper.operator())
         veh = self.vehicle
         self._truck = (Av, B0v, B1v, veh.axle_offsets, veh.tyre_stiffness, veh.static_axle_loads)
-        """The kernel's truck: step operator (12-state Wilson-θ), axle offsets, tyre stiffness, static loads."""
+        """The kernel's truck: step operator (12 states), axle offsets, tyre stiffness, static loads."""
         self._road = (self.road.x0_m, self.road.spacing_m, self.road.heights_m)
         self._vbi = (self.sim.vbi_tolerance, self.sim.vbi_max_iterations, ABS_TOL_M)
 

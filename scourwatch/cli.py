@@ -13,12 +13,14 @@ import sys
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import NoReturn
+from typing import TYPE_CHECKING, Any, NoReturn
 
 from bridge_model.config import BridgeConfig, ConfigError, ScourState
 from msgs_schema.params import ParamError
-from msgs_schema.records import Alert
 from scourwatch.bag.rosbag2 import BagError
+
+if TYPE_CHECKING:
+    from scourwatch.launch import RunOptions, RunResult
 
 EXIT_USAGE = 2
 
@@ -147,15 +149,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 def cmd_soak(args: argparse.Namespace) -> int:
     """A seeded random-fault soak on a healthy bridge, checked: no false alarm, every crash
     restarted, every published message in the bag."""
-    import yaml
+    from scourwatch.soak import run_soak, soak_scenario
 
-    from scourwatch.bag.rosbag2 import info as bag_info
-    from scourwatch.launch import run_graph
-    from scourwatch.scenario import Scenario
-    from scourwatch.soak import published_totals, soak_scenario, verdict
-
-    if not 0 <= args.domain_id <= 101:
-        raise UsageError(f"--domain-id {args.domain_id}: must be 0–101")
+    _check_domain(args.domain_id)
     try:
         doc = soak_scenario(args.passes, args.seed)
     except ValueError as exc:
@@ -163,113 +159,53 @@ def cmd_soak(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and any(out.iterdir()):
         raise UsageError(f"--out {out}: exists and is not empty")
-    out.mkdir(parents=True, exist_ok=True)
-    scenario_path = out / "scenario.yaml"
-    scenario_path.write_text(yaml.safe_dump(doc, sort_keys=False))
-    params = out / "params.yaml"
-    params.write_text(
-        "scour_sim:\n  ros__parameters:\n    realtime_factor: 10.0\n"
-        "scour_locator:\n  ros__parameters:\n    window_s: 6.0\n    offline_after_s: 3.0\n"
-    )
-    scenario = Scenario.from_yaml(scenario_path)
     crashes = sum(f["kind"] == "crash" for f in doc["faults"])
     print(
-        f"scourwatch soak: {len(scenario.passes)} passes, {len(doc['faults'])} faults "
+        f"scourwatch soak: {len(doc['passes'])} passes, {len(doc['faults'])} faults "
         f"({crashes} crashes), seed {args.seed}, in {out}",
         flush=True,
     )
-
-    def on_event(text: str) -> None:
-        print(f"scourwatch soak: {text}", file=sys.stderr, flush=True)
-
-    result = run_graph(
-        scenario_path, params, args.domain_id, out / "logs", out / "stats", None, None,
-        bag=out / "bag", on_event=on_event,
-    )  # fmt: skip
-    recorded = {t.name: t.count for t in bag_info(out / "bag").topics}
-    problems = verdict(
-        result.alerts, crashes, len(result.restarts), result.failed, published_totals(result.stats), recorded
-    )
-    if result.recording_error:
-        problems.append(f"recording stopped: {result.recording_error}")
-    if len(result.windows) < len(scenario.passes):
-        problems.append(f"{len(result.windows)}/{len(scenario.passes)} passes processed")
-    report = {
-        "passes": len(scenario.passes),
-        "faults": doc["faults"],
-        "alerts": [a.to_json() for a in result.alerts],
-        "restarts": result.restarts,
-        "windows_not_used": sorted(p for p, w in result.windows.items() if not w["ok"]),
-        "messages_in_bag": sum(recorded.values()),
-        "problems": problems,
-        "wall_s": round(result.wall_s, 1),
-    }
-    (out / "soak.json").write_text(json.dumps(report, indent=1))
+    report = run_soak(args.passes, args.seed, out, args.domain_id, on_event=_event_printer("soak"))
     print(
-        f"done in {result.wall_s:.1f} s: {len(result.alerts)} alert(s), {len(result.restarts)} restart(s), "
-        f"{len(report['windows_not_used'])} window(s) not used, "
-        f"{report['messages_in_bag']} messages in the bag"
+        f"done in {report.wall_s:.1f} s: {len(report.alerts)} alert(s), {len(report.restarts)} restart(s), "
+        f"{len(report.windows_not_used)} window(s) not used, {report.messages_in_bag} messages in the bag"
     )
-    for p in problems:
+    for p in report.problems:
         print(f"scourwatch soak: FAIL: {p}", file=sys.stderr)
-    return 1 if problems else 0
+    return 1 if report.problems else 0
+
+
+def _check_domain(domain_id: int) -> None:
+    if not 0 <= domain_id <= 101:
+        raise UsageError(f"--domain-id {domain_id}: must be 0–101")
+
+
+def _event_printer(command: str) -> Callable[[str], None]:
+    def on_event(text: str) -> None:
+        print(f"scourwatch {command}: {text}", file=sys.stderr, flush=True)
+
+    return on_event
 
 
 def cmd_run(args: argparse.Namespace) -> int:
     from scourwatch.launch import run_graph
     from scourwatch.scenario import Scenario
 
-    scenario_path = Path(args.scenario)
-    scenario = Scenario.from_yaml(scenario_path)  # validated before anything starts
-    params = Path(args.params) if args.params else None
-    if params is not None and not params.is_file():
-        raise UsageError(f"--params {params}: no such file")
-    if params is not None:
-        from msgs_schema.params import validate_params_file
-
-        validate_params_file(params)  # before anything starts: no node dies of it, no partial bag
-    if not 0 <= args.domain_id <= 101:
-        raise UsageError(f"--domain-id {args.domain_id}: must be 0–101")
-    if not 0 <= args.max_restarts <= 100:
-        raise UsageError(f"--max-restarts {args.max_restarts}: must be 0–100")
+    scenario = Scenario.from_yaml(args.scenario)  # validated before anything starts
+    options = _run_options(args)
     print(
         f"scourwatch run: {len(scenario.passes)} passes, baseline {scenario.baseline_passes}, "
         f"domain {args.domain_id}, logs in {args.log_dir}",
         flush=True,
     )
-
-    def on_alert(a: Alert) -> None:
-        print(a.text(), flush=True)
-
-    stats_dir = Path(args.stats_dir) if args.stats_dir else None
-    bag = Path(args.bag) if args.bag else None
-    if bag is not None and bag.exists() and any(bag.iterdir()):
-        raise UsageError(f"--bag {bag}: exists and is not empty (choose another bag name)")
-    replay = Path(args.replay) if args.replay else None
-    if replay is not None:
-        from scourwatch.bag.rosbag2 import info as bag_info
-
-        bag_info(replay)  # a clear error now rather than a failed node later
-
-    def on_event(text: str) -> None:
-        print(f"scourwatch run: {text}", file=sys.stderr, flush=True)
-
-    wrappers = {}
-    for item in args.wrap or []:
-        name, sep, prefix = item.partition("=")
-        if not sep or not name or not prefix.strip():
-            raise UsageError(f"--wrap {item!r}: expected NODE=COMMAND, e.g. scour_sensor_S1='ssh host1'")
-        wrappers[name] = shlex.split(prefix)
     try:
         result = run_graph(
-            scenario_path, params, args.domain_id, Path(args.log_dir), stats_dir, on_alert, args.timeout,
-            bag=bag, replay=replay, rate=args.rate, max_restarts=args.max_restarts, on_event=on_event,
-            wrappers=wrappers,
-        )  # fmt: skip
+            options, on_alert=lambda a: print(a.text(), flush=True), on_event=_event_printer("run")
+        )
     except ValueError as exc:
         raise UsageError(str(exc)) from None
-    if bag is not None:
-        print(f"bag: {bag}")
+    if options.bag is not None:
+        print(f"bag: {options.bag}")
     if args.alerts_json:
         Path(args.alerts_json).write_text(json.dumps([a.to_json() for a in result.alerts], indent=1))
     bad = [p for p, w in sorted(result.windows.items()) if not w["ok"]]
@@ -280,6 +216,44 @@ def cmd_run(args: argparse.Namespace) -> int:
         + (f", {len(result.restarts)} restart(s)" if result.restarts else "")
         + (f", lost to a restart: {result.lost_passes}" if result.lost_passes else "")
     )
+    return _run_status(result, args.log_dir)
+
+
+def _run_options(args: argparse.Namespace) -> RunOptions:
+    """``scourwatch run``'s flags checked (a clear error before anything starts) into RunOptions."""
+    from msgs_schema.params import validate_params_file
+    from scourwatch.bag.rosbag2 import info as bag_info
+    from scourwatch.launch import RunOptions
+
+    params = Path(args.params) if args.params else None
+    if params is not None and not params.is_file():
+        raise UsageError(f"--params {params}: no such file")
+    if params is not None:
+        validate_params_file(params)  # before anything starts: no node dies of it, no partial bag
+    _check_domain(args.domain_id)
+    if not 0 <= args.max_restarts <= 100:
+        raise UsageError(f"--max-restarts {args.max_restarts}: must be 0–100")
+    bag = Path(args.bag) if args.bag else None
+    if bag is not None and bag.exists() and any(bag.iterdir()):
+        raise UsageError(f"--bag {bag}: exists and is not empty (choose another bag name)")
+    replay = Path(args.replay) if args.replay else None
+    if replay is not None:
+        bag_info(replay)  # a clear error now rather than a failed node later
+    wrappers = {}
+    for item in args.wrap or []:
+        name, sep, prefix = item.partition("=")
+        if not sep or not name or not prefix.strip():
+            raise UsageError(f"--wrap {item!r}: expected NODE=COMMAND, e.g. scour_sensor_S1='ssh host1'")
+        wrappers[name] = shlex.split(prefix)
+    return RunOptions(
+        Path(args.scenario), params, args.domain_id, Path(args.log_dir),
+        Path(args.stats_dir) if args.stats_dir else None, args.timeout, bag=bag, replay=replay,
+        rate=args.rate, max_restarts=args.max_restarts, wrappers=wrappers,
+    )  # fmt: skip
+
+
+def _run_status(result: RunResult, log_dir: str) -> int:
+    """The exit status of a run, with a line on stderr saying why when it is not 0."""
     if result.interrupted:
         print("scourwatch run: interrupted; every node stopped", file=sys.stderr)
         return 130
@@ -288,8 +262,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         return 1
     if result.failed:
         print(
-            f"scourwatch run: node(s) failed: {', '.join(result.failed)} (logs in {args.log_dir})",
-            file=sys.stderr,
+            f"scourwatch run: node(s) failed: {', '.join(result.failed)} (logs in {log_dir})", file=sys.stderr
         )
         return 1
     if result.timed_out:
@@ -376,10 +349,7 @@ def cmd_study(args: argparse.Namespace) -> int:
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="scourwatch", description="Locate bridge scour from vehicle-induced vibration.")
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-
+def _add_modes(sub: Any) -> None:
     p = sub.add_parser("modes", help="eigen analysis: the paper's Table 4, or one scour state")
     p.add_argument(
         "--scour",
@@ -392,6 +362,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--config", metavar="FILE", help="bridge model YAML (defaults: SPEC §1)")
     p.set_defaults(func=cmd_modes)
 
+
+def _add_simulate(sub: Any) -> None:
     p = sub.add_parser("simulate", help="one vehicle pass over the bridge (VBI), saved as .npz")
     p.add_argument("--speed", type=float, default=30.0, help="vehicle speed, km/h (default 30)")
     p.add_argument("--road", default="A", help="ISO 8608 road class A–E, or smooth (default A)")
@@ -406,6 +378,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--config", metavar="FILE", help="bridge model YAML (defaults: SPEC §1)")
     p.set_defaults(func=cmd_simulate)
 
+
+def _add_run(sub: Any) -> None:
     p = sub.add_parser("run", help="run the whole ROS 2 node graph on a scenario")
     p.add_argument("--scenario", required=True, metavar="FILE", help="scenario YAML (scenarios/default.yaml)")
     p.add_argument("--alerts-json", metavar="OUT", help="write the alerts as a JSON list")
@@ -429,6 +403,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--rate", type=float, default=1.0, help="replay time scale (with --replay; 0 = flat out)")
     p.set_defaults(func=cmd_run)
 
+
+def _add_soak(sub: Any) -> None:
     p = sub.add_parser("soak", help="seeded random sensor faults on a healthy bridge, checked end to end")
     p.add_argument("--passes", type=int, default=20)
     p.add_argument("--seed", type=int, default=1)
@@ -436,6 +412,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--domain-id", type=int, default=43)
     p.set_defaults(func=cmd_soak)
 
+
+def _add_bag(sub: Any) -> None:
     p = sub.add_parser("bag", help="inspect, check, export or recover a recorded bag")
     bag_sub = p.add_subparsers(dest="bag_command", required=True, parser_class=_Parser)
     b = bag_sub.add_parser("info", help="topics, types, counts, duration, size (like ros2 bag info)")
@@ -451,6 +429,8 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--out", help="the recovered bag (default BAG_recovered)")
     p.set_defaults(func=cmd_bag)
 
+
+def _add_study(sub: Any) -> None:
     p = sub.add_parser("study", help="randomised passes: location rate per depth, false alarms, report.md")
     p.add_argument("--passes", type=int, default=300, help="randomised test passes (default 300)")
     p.add_argument("--baseline-passes", type=int, default=30, help="healthy passes first (default 30)")
@@ -466,10 +446,24 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_study)
 
+
+def _add_plot(sub: Any) -> None:
     p = sub.add_parser("plot", help="spectra of each free-vibration window and the frequency-shift chart")
     p.add_argument("bag")
     p.add_argument("--out", required=True, metavar="DIR")
     p.set_defaults(func=cmd_plot)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="scourwatch", description="Locate bridge scour from vehicle-induced vibration.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    _add_modes(sub)
+    _add_simulate(sub)
+    _add_run(sub)
+    _add_soak(sub)
+    _add_bag(sub)
+    _add_study(sub)
+    _add_plot(sub)
     return parser
 
 

@@ -8,14 +8,22 @@ on a different sensor, within the launcher's restart budget).
 
 from __future__ import annotations
 
+import json
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
+import yaml
 
+from bridge_model.names import SENSOR_NAMES
 from msgs_schema.records import Alert
+from scourwatch.bag.rosbag2 import info as bag_info
+from scourwatch.launch import RunOptions, run_graph
 from sensor_nodes.faults import KINDS
 
-SENSORS = ("S1", "S2", "S3", "S4")
+SENSORS = SENSOR_NAMES
 
 
 def soak_scenario(passes: int = 20, seed: int = 0, baseline: int = 3, max_crashes: int = 2) -> dict[str, Any]:
@@ -83,3 +91,73 @@ def verdict(
         if topic != "/diagnostics" and recorded.get(topic, 0) != n:
             problems.append(f"{topic}: {n} published, {recorded.get(topic, 0)} in the bag")
     return problems
+
+
+SOAK_PARAMS = (
+    "scour_sim:\n  ros__parameters:\n    realtime_factor: 10.0\n"
+    "scour_locator:\n  ros__parameters:\n    window_s: 6.0\n    offline_after_s: 3.0\n"
+)
+"""The soak's node parameters: a brisk pace, short windows, a quick offline verdict."""
+
+
+@dataclass
+class SoakReport:
+    passes: int
+    faults: list[dict[str, Any]]
+    alerts: list[Alert]
+    restarts: list[dict[str, Any]]
+    windows_not_used: list[int]
+    messages_in_bag: int
+    problems: list[str]
+    """What the soak got wrong; [] = passed."""
+    wall_s: float
+
+    def to_json(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["alerts"] = [a.to_json() for a in self.alerts]
+        d["wall_s"] = round(self.wall_s, 1)
+        return d
+
+
+def prepare_soak(passes: int, seed: int, out: Path) -> tuple[Path, Path, dict[str, Any]]:
+    """Write the soak's scenario and params into ``out`` (must be empty or new); their paths and
+    the scenario document. ValueError for a bad request."""
+    doc = soak_scenario(passes, seed)
+    if out.exists() and any(out.iterdir()):
+        raise ValueError(f"--out {out}: exists and is not empty")
+    out.mkdir(parents=True, exist_ok=True)
+    scenario_path = out / "scenario.yaml"
+    scenario_path.write_text(yaml.safe_dump(doc, sort_keys=False))
+    params = out / "params.yaml"
+    params.write_text(SOAK_PARAMS)
+    return scenario_path, params, doc
+
+
+def run_soak(
+    passes: int, seed: int, out: Path, domain_id: int, on_event: Callable[[str], None] | None = None
+) -> SoakReport:
+    """One seeded soak through the whole graph, recorded and checked; ``out/soak.json`` holds it."""
+    scenario_path, params, doc = prepare_soak(passes, seed, out)
+    crashes = sum(f["kind"] == "crash" for f in doc["faults"])
+    options = RunOptions(scenario_path, params, domain_id, out / "logs", out / "stats", bag=out / "bag")
+    result = run_graph(options, on_event=on_event)
+    recorded = {t.name: t.count for t in bag_info(out / "bag").topics}
+    problems = verdict(
+        result.alerts, crashes, len(result.restarts), result.failed, published_totals(result.stats), recorded
+    )
+    if result.recording_error:
+        problems.append(f"recording stopped: {result.recording_error}")
+    if len(result.windows) < len(doc["passes"]):
+        problems.append(f"{len(result.windows)}/{len(doc['passes'])} passes processed")
+    report = SoakReport(
+        passes=len(doc["passes"]),
+        faults=doc["faults"],
+        alerts=result.alerts,
+        restarts=result.restarts,
+        windows_not_used=sorted(p for p, w in result.windows.items() if not w["ok"]),
+        messages_in_bag=sum(recorded.values()),
+        problems=problems,
+        wall_s=result.wall_s,
+    )
+    (out / "soak.json").write_text(json.dumps(report.to_json(), indent=1))
+    return report

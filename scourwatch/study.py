@@ -26,7 +26,8 @@ import scipy.stats
 from bridge_model.config import BridgeConfig, ScourState
 from bridge_model.fem.bridge import assemble
 from bridge_model.fem.modes import summarise
-from bridge_model.names import SUPPORTS
+from bridge_model.names import LOCATIONS as ALL_LOCATIONS
+from bridge_model.names import SENSOR_NAMES, SUPPORTS
 from locator_node.identify import ModalEstimate, decimate_causal, fft_peak, free_decay_mode
 from locator_node.locate import PLAN, Locator, LocatorConfig
 from scour_sim_node.config import PassSpec
@@ -34,7 +35,7 @@ from scour_sim_node.reference import reference_power
 from scour_sim_node.vbi import Pass
 from sensor_nodes.offline import sensor_windows
 
-LOCATIONS = ("none", "lhs", "pier", "rhs", "several")
+LOCATIONS = ALL_LOCATIONS
 DEPTHS_M = (0.5, 1.0, 2.0, 5.0)
 FS = 1000.0
 
@@ -150,8 +151,8 @@ def _ssi_cov(
     br = max(orders) + 2  # one channel: the shifted observability matrix needs > ordmax rows
     H, _ = ssi.build_hank(y[None, :], y[None, :], br, "cov")
     ordmax = max(orders)
-    obs, A, C, _ = ssi.SSI_fast(H, br, ordmax)
-    Fn, *_ = ssi.SSI_poles(obs, A, C, ordmax, 1.0 / fs_d, HC=True, xi_max=0.2)
+    obs, A, C, _ = ssi.SSI_fast(H, br, ordmax)  # pyoma2 types obs as an array; it is a list per order
+    Fn, *_ = ssi.SSI_poles(obs, A, C, ordmax, 1.0 / fs_d, HC=True, xi_max=0.2)  # type: ignore[arg-type]
     picks = []
     for o in orders:
         col = Fn[:, o] if o < Fn.shape[1] else np.array([])
@@ -584,7 +585,7 @@ def fig13_change(snr: float = 20.0, seed: int = 13) -> dict[str, dict[str, list[
         "C: RHS 5 m": ScourState(rhs=5.0),
         "D: all 5 m": ScourState(5.0, 5.0, 5.0),
     }
-    sensors = ("S1", "S2", "S3", "S4")
+    sensors = SENSOR_NAMES
 
     def ident(x: np.ndarray, mode: str) -> float:
         f0 = ref[mode]

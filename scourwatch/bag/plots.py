@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 
+from bridge_model.names import SENSOR_NAMES
 from scourwatch.bag.rosbag2 import BagError, info
 
 
@@ -27,17 +28,26 @@ def _decoded(bag: Path, topics: list[str]) -> list[tuple[str, Any]]:
 
 
 def plot_bag(bag: Path, out: Path) -> list[Path]:
-    import matplotlib
+    """Window spectra per sensor (Fig. 12) and frequency shifts per mode (Fig. 13) of a bag."""
+    sensors = SENSOR_NAMES
+    blocks, fs, t0, windows = _read_passes(bag, sensors)
+    if not windows:
+        raise BagError(f"{bag}: no /scour/modes messages to plot (was the locator running?)")
+    out.mkdir(parents=True, exist_ok=True)
+    return [
+        _plot_window_spectra(bag, out, sensors, blocks, fs, t0, windows),
+        _plot_shifts(bag, out, sensors, windows),
+    ]
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
-    sensors = ("S1", "S2", "S3", "S4")
+def _read_passes(
+    bag: Path, sensors: tuple[str, ...]
+) -> tuple[Any, dict[int, float], dict[int, float], dict[int, Any]]:
+    """Per (pass, sensor) the blocks by first index; per pass its rate, sample-0 time and modes message."""
     msgs = _decoded(bag, [f"/bridge/sensor/{s}" for s in sensors] + ["/scour/modes"])
     blocks: dict[tuple[int, str], dict[int, np.ndarray]] = defaultdict(dict)
     fs: dict[int, float] = {}
     t0: dict[int, float] = {}
-    """Sim time of sample 0 of each pass."""
     windows: dict[int, Any] = {}
     for topic, m in msgs:
         if topic == "/scour/modes":
@@ -47,10 +57,19 @@ def plot_bag(bag: Path, out: Path) -> list[Path]:
             fs[m.pass_id] = m.sample_rate_hz
             stamp = m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec
             t0.setdefault(m.pass_id, stamp - m.first_index / m.sample_rate_hz)
-    if not windows:
-        raise BagError(f"{bag}: no /scour/modes messages to plot (was the locator running?)")
-    out.mkdir(parents=True, exist_ok=True)
-    written = []
+    return blocks, fs, t0, windows
+
+
+def _plot_window_spectra(
+    bag: Path,
+    out: Path,
+    sensors: tuple[str, ...],
+    blocks: Any,
+    fs: dict[int, float],
+    t0: dict[int, float],
+    windows: dict[int, Any],
+) -> Path:
+    plt = _pyplot()
     passes = sorted(windows)
     fig, axes = plt.subplots(len(sensors), 1, figsize=(11, 2.6 * len(sensors)), sharex=True)
     for pid in passes:
@@ -77,10 +96,15 @@ def plot_bag(bag: Path, out: Path) -> list[Path]:
     axes[-1].set_xlabel("frequency (Hz)")
     axes[0].set_title(f"Free-vibration spectra per pass (paper Fig. 12) — {bag.name}")
     fig.tight_layout()
-    written.append(out / "window_spectra.png")
-    fig.savefig(written[-1], dpi=100)
+    path = out / "window_spectra.png"
+    fig.savefig(path, dpi=100)
     plt.close(fig)
+    return path
 
+
+def _plot_shifts(bag: Path, out: Path, sensors: tuple[str, ...], windows: dict[int, Any]) -> Path:
+    plt = _pyplot()
+    passes = sorted(windows)
     modes = ("M1", "M4", "M5", "M6")
     fig, axes = plt.subplots(1, len(sensors), figsize=(14, 4), sharey=True)
     width = 0.8 / max(len(passes), 1)
@@ -103,7 +127,16 @@ def plot_bag(bag: Path, out: Path) -> list[Path]:
     axes[-1].legend(fontsize=8)
     fig.suptitle(f"Frequency shift per mode and sensor (paper Fig. 13) — {bag.name}")
     fig.tight_layout()
-    written.append(out / "frequency_shifts.png")
-    fig.savefig(written[-1], dpi=100)
+    path = out / "frequency_shifts.png"
+    fig.savefig(path, dpi=100)
     plt.close(fig)
-    return written
+    return path
+
+
+def _pyplot() -> Any:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt

@@ -68,13 +68,14 @@ class Recorder(ScourNode):
             if q.durability == "transient_local"
             else DurabilityPolicy.VOLATILE,
         )
-        self.subs[name] = self.create_subscription(
-            msg_type,
-            name,
-            lambda data, info, topic=name: self._on_message(topic, data, info),
-            profile,
-            raw=True,
-        )
+
+        def on_message(
+            data: Any, info: Any
+        ) -> None:  # rclpy passes the message info to a 2-argument callback
+            self._on_message(name, data, info)
+
+        callback: Any = on_message
+        self.subs[name] = self.create_subscription(msg_type, name, callback, profile, raw=True)
 
     def _discover(self) -> None:
         for name, types in self.get_topic_names_and_types():
