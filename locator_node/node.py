@@ -3,6 +3,13 @@ M4, M5, M6 against a baseline and publishes modal estimates and scour-location a
 
 from __future__ import annotations
 
+import signal
+
+# A Ctrl-C (or the launcher's SIGINT) that lands while the heavy imports below are still running
+# ends the process quietly instead of printing an import traceback; spin_node installs the
+# node's own handlers once it is up.
+signal.signal(signal.SIGINT, signal.SIG_DFL)
+
 import math
 import statistics
 import sys

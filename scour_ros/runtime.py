@@ -17,6 +17,12 @@ LOCALHOST_PROFILE = Path(__file__).with_name("fastdds_localhost.xml")
 """Fast DDS profile: shared memory + UDP on 127.0.0.1 only."""
 
 
+BLAS_THREAD_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+"""One BLAS thread per node process: each node is one pipeline, seven of them share the machine's
+cores, and OpenBLAS's spinning worker threads in several processes at once stalled the sim and the
+locator for seconds (as the study measured: 8 s a pass instead of 0.5 s on 2 cores)."""
+
+
 def localhost_defaults(env: dict[str, str] | None = None, domain_id: int | None = None) -> dict[str, str]:
     """DDS stays on this host unless the user explicitly set otherwise (DEVELOPERS.md network rule).
 
@@ -33,6 +39,8 @@ def localhost_defaults(env: dict[str, str] | None = None, domain_id: int | None 
         env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "SYSTEM_DEFAULT"
         env.pop("ROS_LOCALHOST_ONLY", None)
     env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    for var in BLAS_THREAD_VARS:
+        env.setdefault(var, "1")
     if domain_id is not None:
         env["ROS_DOMAIN_ID"] = str(domain_id)
     env.setdefault("ROS_DOMAIN_ID", "42")
@@ -57,6 +65,9 @@ def _interrupt(signum: int, frame: Any) -> None:
 def spin_node(make_node: Callable[[], Any], args: Sequence[str] | None = None, spin: bool = True) -> int:
     """Init rclpy, build the node, spin until SIGINT or shutdown, tear down without a traceback."""
     os.environ.update(localhost_defaults())
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(1)  # also for a node started by hand (BLAS_THREAD_VARS)
     import rclpy
     from rclpy.executors import ExternalShutdownException
     from rclpy.signals import SignalHandlerOptions

@@ -7,6 +7,13 @@ its subscribers, so nothing is lost to a late joiner.
 
 from __future__ import annotations
 
+import signal
+
+# A Ctrl-C (or the launcher's SIGINT) that lands while the heavy imports below are still running
+# ends the process quietly instead of printing an import traceback; spin_node installs the
+# node's own handlers once it is up.
+signal.signal(signal.SIGINT, signal.SIG_DFL)
+
 import sys
 import time
 from typing import Any

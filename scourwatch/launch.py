@@ -23,8 +23,8 @@ from msgs_schema import contract
 from msgs_schema.records import Alert
 from scour_ros.runtime import localhost_defaults, qos_profile
 from scour_sim_node.config import SimulationConfig
-from scour_sim_node.reference import reference_power
 from scourwatch.scenario import Scenario
+from sensor_nodes.noise import REFERENCE_POWER_M2S4
 
 
 @dataclass
@@ -158,7 +158,7 @@ def node_commands(
             "subscribers_per_sensor_topic": n,
         }
         out.append(("scour_sim", _entry_point("scour-sim") + ros("scour_sim", sim)))
-    power = reference_power(SimulationConfig(dt=scenario.dt))  # the 32 s window, whatever the scenario's
+    power = _reference_power(scenario.dt)
     for k, s in enumerate(contract.SENSORS):
         params = {
             "sensor_id": s,
@@ -368,6 +368,16 @@ def build_nodes(options: RunOptions, scenario: Scenario) -> list[NodeProcess]:
         )
         for name, cmd in commands
     ]
+
+
+def _reference_power(dt: float) -> dict[str, float]:
+    """Each sensor's SNR reference (m²/s⁴): the committed one of the default bridge at 1 kHz, else
+    the reference pass simulated at ``dt`` (a second or two before the nodes can start)."""
+    if dt == SimulationConfig().dt:
+        return dict(REFERENCE_POWER_M2S4)
+    from scour_sim_node.reference import reference_power  # numba and a pass: only when needed
+
+    return reference_power(SimulationConfig(dt=dt))  # its 32 s window, whatever the scenario's
 
 
 def run_graph(options: RunOptions, on_alert: Any = None, on_event: Any = None) -> RunResult:

@@ -3,6 +3,13 @@ its own (noisy) signal that the vehicle has left the bridge. Never reads ground 
 
 from __future__ import annotations
 
+import signal
+
+# A Ctrl-C (or the launcher's SIGINT) that lands while the heavy imports below are still running
+# ends the process quietly instead of printing an import traceback; spin_node installs the
+# node's own handlers once it is up.
+signal.signal(signal.SIGINT, signal.SIG_DFL)
+
 import copy
 import os
 import sys

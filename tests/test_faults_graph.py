@@ -34,7 +34,7 @@ def test_injected_faults_are_named_repaired_or_skipped_and_raise_no_false_alarm(
     assert alerts[0]["depths_m"]["pier"] == pytest.approx(5.0, abs=0.25)
     assert alerts[0]["sensors_used"] == ["S1", "S2", "S3", "S4"]
     assert "scour_sensor_S2 exited with status 3; restart 1/3" in r.stderr
-    assert "11/11 passes processed" in r.stdout
+    assert "15/15 passes processed" in r.stdout
 
     reasons = {m.pass_id: (m.window_ok, m.reason) for m in bag_messages(bag, "/scour/modes")}
     assert all(reasons[p] == (True, "learning baseline") for p in (0, 1, 2))
@@ -200,7 +200,7 @@ def test_seeded_fault_soak_has_no_false_alarm_no_lost_crash_and_a_complete_bag(t
 def test_a_killed_locator_comes_back_with_its_baseline(tmp_path):
     """SIGKILL the locator once it has learnt its baseline and decided pass 3: the launcher restarts
     it, the new life loads the baseline its first life saved (it does not re-learn from passes that
-    could already be scoured), and the pier scour of pass 7 is still located."""
+    could already be scoured), and the pier scour of pass 11 is still located."""
     import os
     import signal
 
@@ -218,6 +218,6 @@ def test_a_killed_locator_comes_back_with_its_baseline(tmp_path):
     log = (logs / "scour_locator.log").read_text()
     assert "baseline learnt and saved to" in log and "baseline loaded from" in log
     assert "learning baseline" not in log.split("baseline loaded from")[1]
-    assert [(a["pass"], a["location"]) for a in alerts] == [(7, "pier")], alerts
+    assert [(a["pass"], a["location"]) for a in alerts] == [(11, "pier")], alerts
     # A pass whose data went only to the dead life is reported as lost, not waited for.
-    assert "8/8 passes processed" in r.stdout or "lost to a restart" in r.stdout
+    assert "12/12 passes processed" in r.stdout or "lost to a restart" in r.stdout

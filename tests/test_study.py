@@ -81,8 +81,15 @@ def test_dask_local_cluster_gives_the_local_results():
             for x, y in zip(a.estimates[method], b.estimates[method], strict=True):
                 assert (x is None) == (y is None)
                 if x is not None:
-                    np.testing.assert_allclose(x[:2], y[:2], rtol=1e-6, equal_nan=True)  # f, ζ
-                    np.testing.assert_allclose(x[2:], y[2:], rtol=1e-4, equal_nan=True)  # quality, σ
+                    np.testing.assert_allclose(
+                        [x.frequency_hz, x.damping_ratio],
+                        [y.frequency_hz, y.damping_ratio],
+                        rtol=1e-6,
+                        equal_nan=True,
+                    )
+                    np.testing.assert_allclose(
+                        [x.quality, x.sigma_hz], [y.quality, y.sigma_hz], rtol=1e-4, equal_nan=True
+                    )
     a, b = decide(remote, config), decide(local, config)
     assert [(o.location, o.supports) for o in a] == [(o.location, o.supports) for o in b]
     assert summary(a)["located"] == summary(b)["located"]

@@ -1,6 +1,6 @@
 # Issue 7: every injected sensor fault in one short scenario (window cut to 6 s by params_faults.yaml).
-# Passes 0-2 teach the baseline; 3, 4, 6-10 are healthy and must raise nothing whatever their
-# faults; 5 is 5 m of pier scour and must be located despite its (repairable or missed) faults.
+# Passes 0-2 teach the baseline; 3, 4, 6-14 are healthy and must raise nothing whatever their
+# faults (11-14 give a restarted sensor time to come back, whatever the machine's load); 5 is 5 m of pier scour and must be located despite its (repairable or missed) faults.
 seed: 5
 free_vibration_s: 8
 snr: 10
@@ -16,6 +16,10 @@ passes:
   - {speed_kmh: 100, road_class: A}
   - {speed_kmh: 100, road_class: A}
   - {speed_kmh: 90, road_class: A}
+  - {speed_kmh: 100, road_class: A}
+  - {speed_kmh: 100, road_class: A}
+  - {speed_kmh: 90, road_class: A}
+  - {speed_kmh: 100, road_class: A}
   - {speed_kmh: 100, road_class: A}
 faults:
   - {sensor: S1, kind: gap, pass: 3, at_s: 9.0, duration_s: 0.5}
