@@ -9,7 +9,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export ROS_DOMAIN_ID ?= 42
 export MPLBACKEND ?= Agg
 
-.PHONY: install test test-net demo lint bench study soak sample-bag clean
+.PHONY: install test test-net demo lint bench study soak soak-sweep sample-bag clean
 
 install: $(STAMP)
 	@$(PY) -m scour_ros.build_interfaces
@@ -55,6 +55,13 @@ SOAK_SEED ?= 1
 soak: install
 	rm -rf out/soak
 	$(VENV)/bin/scourwatch soak --passes 20 --seed $(SOAK_SEED) --out out/soak
+
+# Issue 18: many seeded soaks, a summary table (docs/soak/ holds the committed one); SCOUR=1 adds
+# scour half-way through every soak (support by seed, 0.5–2 m) and checks it is located in time.
+SEEDS ?= 1-50
+soak-sweep: install
+	rm -rf out/soak-sweep$(if $(SCOUR),-scour)
+	$(VENV)/bin/scourwatch soak --seeds $(SEEDS) --passes 20 $(if $(SCOUR),--scour) --out out/soak-sweep$(if $(SCOUR),-scour)
 
 sample-bag: install
 	rm -rf bags/sample

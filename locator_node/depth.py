@@ -41,6 +41,11 @@ class Inversion:
     grid_depths_m: dict[str, float]
     """The best grid state (whole spring pairs)."""
     chi2: float
+    """χ² of the best grid state plus the support penalty (what the candidates are ranked by)."""
+    chi2_fit: float
+    """χ² of the refined (continuous-depth) state alone: the goodness of fit."""
+    residual_z: dict[str, float]
+    """Per mode: (observed − predicted) / σ at the refined state."""
     confidence: float
     """Posterior probability of the chosen set of supports against the best other set (equal priors)."""
 
@@ -136,21 +141,24 @@ def invert(
     best_set = tuple(d > 0 for d in best)
     other = next((c for c, combo in scored if tuple(d > 0 for d in combo) != best_set), math.inf)
     confidence = 1.0 / (1.0 + math.exp(-min(0.5 * (other - chi2), 700.0)))
-    depths, sigma = _refine(model, best, obs, model_error)
+    depths, sigma, residual_z = _refine(model, best, obs, model_error)
     return Inversion(
         depths_m=dict(zip(SUPPORTS, depths, strict=True)),
         sigma_m=dict(zip(SUPPORTS, sigma, strict=True)),
         grid_depths_m=dict(zip(SUPPORTS, best, strict=True)),
         chi2=chi2,
+        chi2_fit=float(sum(z * z for z in residual_z.values())),
+        residual_z=residual_z,
         confidence=confidence,
     )
 
 
 def _refine(
     model: ShiftModel, best: tuple[float, ...], obs: dict[str, Observation], model_error: float
-) -> tuple[list[float], list[float]]:
+) -> tuple[list[float], list[float], dict[str, float]]:
     """One weighted Gauss–Newton step from the grid state over its scoured supports (finite
-    differences one spring pair deep), step clipped to ±½ pair; σ from (JᵀWJ)⁻¹."""
+    differences one spring pair deep), step clipped to ±½ pair; σ from (JᵀWJ)⁻¹; the residuals
+    (observed − predicted, in σ) after the step, linearised."""
     scoured = [i for i, d in enumerate(best) if d > 0]
     modes = list(obs)
     pred0 = model.shifts(best)  # type: ignore[arg-type]
@@ -169,9 +177,15 @@ def _refine(
     try:
         cov = np.linalg.inv(A)
     except np.linalg.LinAlgError:
-        return depths, [math.nan if i in scoured else 0.0 for i in range(3)]
-    step = cov @ (J.T @ (w * r))
+        z = r * np.sqrt(w)
+        return (
+            depths,
+            [math.nan if i in scoured else 0.0 for i in range(3)],
+            dict(zip(modes, map(float, z), strict=True)),
+        )
+    step = np.clip(cov @ (J.T @ (w * r)), -h / 2, h / 2)
     for c, i in enumerate(scoured):
-        depths[i] = float(best[i] + np.clip(step[c], -h / 2, h / 2))
+        depths[i] = float(best[i] + step[c])
         sigma[i] = float(math.sqrt(max(cov[c, c], 0.0)))
-    return depths, sigma
+    z = (r - J @ step) * np.sqrt(w)
+    return depths, sigma, dict(zip(modes, map(float, z), strict=True))

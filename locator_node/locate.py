@@ -17,6 +17,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.stats
 from numpy.typing import NDArray
 
 from locator_node.baseline import Baseline, Score, threshold
@@ -75,6 +76,9 @@ class LocatorConfig:
     neighbour that scour moved next to it, which the window's own σ cannot see (a phantom LHS
     when pier scour brings a mode next to M4). Chosen on the study's seed 0 (0, 0.1, 0.15, 0.2,
     0.3, 0.6 tried: 0.2 is the smallest that meets every target), verified on seed 1."""
+    consistency_rate: float = 1e-4
+    """Probability that the true scour state's fit χ² exceeds the consistency limit: an alarm whose
+    best scour state fits worse than that is an identification problem, not scour."""
     alarm_modes: tuple[str, ...] = ("M1",)
     """Modes whose drop raises the alarm. M1 rings for the whole window (scatter ≈ 0.01 %) and any
     0.5 m of scour moves it ≥ 0.25 %; the local modes' scores have heavy tails (a weakly excited
@@ -112,6 +116,12 @@ class WindowResult:
     threshold_z: float = math.nan
     alarm: bool = False
     """Some decision mode beyond threshold in this window (an alert needs ``persist`` of these)."""
+    undecided: str = ""
+    """Why this window gave no decision although it could have (no alarm mode identified) or why
+    an alarm gave no alert (shifts that no scour state explains); '' otherwise."""
+    fit_chi2: float = math.nan
+    """The inversion's goodness of fit (χ² of the best scour state, continuous depths)."""
+    fit_dof: int = 0
 
     @property
     def location(self) -> str:
@@ -168,6 +178,25 @@ class Locator:
     def learning(self) -> bool:
         return self.windows_learnt < self.config.baseline_passes
 
+    def _suspect(self, observed: dict[str, Observation], penalty: float) -> str | None:
+        """The local mode without which the other shifts fit a scour state best (None: no local mode)."""
+        best: tuple[float, str] | None = None
+        for mode in observed:
+            if mode in self.config.alarm_modes:
+                continue
+            rest = {m: o for m, o in observed.items() if m != mode}
+            inv = invert(self.shift_model, rest, self.config.model_error, penalty=penalty)
+            score = inv.chi2_fit / max(1, len(rest) - len(inv.supports))
+            if best is None or score < best[0]:
+                best = (score, mode)
+        return None if best is None else best[1]
+
+    def consistency_limit(self, dof: int) -> float:
+        """Largest fit χ² of a scour state that still explains the shifts (inf without dof)."""
+        if dof < 1:
+            return math.inf
+        return float(scipy.stats.chi2.isf(self.config.consistency_rate, dof))
+
     def threshold_z(self, dof: int, n_tests: int) -> float:
         return threshold(self.config.false_alarm_rate, n_tests, max(dof, 1), self.config.persist)
 
@@ -202,9 +231,11 @@ class Locator:
         for (mode, sensor), sc in scores.items():
             if mode in DECISION_MODES and (mode not in obs or sc.sigma_percent < obs[mode][1].sigma_percent):
                 obs[mode] = (sensor, sc)
-        # The alarm watches the alarm modes (M1 by default; the local modes if no M1 is left),
-        # each against its own threshold: its t distribution has the dof of its own baseline.
-        watched = [m for m in self.config.alarm_modes if m in obs] or list(obs)
+        # The alarm watches the alarm modes (M1, from whichever sensor sees it sharpest), each
+        # against its own threshold: its t distribution has the dof of its own baseline. It never
+        # falls back to the local modes, whose scores are heavy-tailed (a weakly excited local
+        # mode merges with its neighbour): without an alarm mode the pass is not decided.
+        watched = [m for m in self.config.alarm_modes if m in obs]
         z_star = {m: self.threshold_z(obs[m][1].dof, len(watched)) for m in watched}
         result = WindowResult(
             estimates,
@@ -214,24 +245,41 @@ class Locator:
             shifts_percent={m: obs[m][1].shift_percent for m in DECISION_MODES if m in obs},
             z_scores={m: obs[m][1].z for m in DECISION_MODES if m in obs},
         )
+        if not watched:
+            result.undecided = f"no {'/'.join(self.config.alarm_modes)} identified at any sensor: not decided"
+            return result
         result.alarm = any(obs[m][1].z < -z_star[m] for m in watched)
         # The inversion charges each scoured support the χ² of one mode's alarm among all four.
         dof = min((sc.dof for _, sc in obs.values()), default=1)
         penalty = self.threshold_z(dof, len(DECISION_MODES)) ** 2
         self._alarm_run = self._alarm_run + 1 if result.alarm else 0
         if self._alarm_run >= self.config.persist:
-            inv = invert(
-                self.shift_model,
-                {
-                    m: Observation(
-                        sc.shift_percent,
-                        math.hypot(sc.sigma_percent, self.config.local_floor_percent if m != "M1" else 0.0),
-                    )
-                    for m, (_, sc) in obs.items()
-                },
-                self.config.model_error,
-                penalty=penalty,  # a support must be asked for at the alarm's own level
-            )
+            observed = {
+                m: Observation(
+                    sc.shift_percent,
+                    math.hypot(sc.sigma_percent, self.config.local_floor_percent if m != "M1" else 0.0),
+                )
+                for m, (_, sc) in obs.items()
+            }
+            inv = invert(self.shift_model, observed, self.config.model_error, penalty=penalty)
+            result.fit_chi2, result.fit_dof = inv.chi2_fit, len(observed) - len(inv.supports)
+            if inv.chi2_fit > self.consistency_limit(result.fit_dof):
+                # Shifts that no scour state explains: a local mode misread (a wrong pole) or no
+                # scour at all. Not an alert; the suspect is the local mode without which the rest
+                # fit best (named on /diagnostics), and the next window decides afresh.
+                suspect = self._suspect(observed, penalty)
+                who = (
+                    f"{suspect}@{obs[suspect][0]} {obs[suspect][1].shift_percent:+.2f} %"
+                    if suspect
+                    else "none"
+                )
+                result.undecided = (
+                    f"alarm not raised: no scour state explains the shifts (fit χ² {inv.chi2_fit:.1f} > "
+                    f"{self.consistency_limit(result.fit_dof):.1f} at {result.fit_dof} dof); suspect {who}: "
+                    "an identification problem, not scour"
+                )
+                self._alarm_run = 0
+                return result
             result.supports = inv.supports
             result.depths_m = {s: inv.depths_m[s] for s in inv.supports}
             result.depth_sigma_m = {s: inv.sigma_m[s] for s in inv.supports}

@@ -103,6 +103,8 @@ class LocatorNode(ScourNode):
         self.departure_reports: dict[tuple[str, int], int] = {}
         self.last_departure: dict[str, str] = {}
         self.windows_bad = 0
+        self.undecided = 0
+        """Windows that could not be decided, or whose alarm no scour state explained."""
         self.last_window = ""
         self.notes: list[str] = []
         self._worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="decide")
@@ -122,7 +124,7 @@ class LocatorNode(ScourNode):
         if s not in self.blocks:
             return
         self.blocks[s] += 1
-        self.received[contract.sensor(s).name] += 1
+        self.took_block(contract.sensor(s).name)
         self.last_wall[s] = time.monotonic()
         if s in self.offline:
             self.offline.discard(s)
@@ -271,7 +273,12 @@ class LocatorNode(ScourNode):
         msg.pass_id = pass_id
         msg.window_start_s, msg.window_end_s = t_start, t_end
         msg.window_ok = ok
-        msg.reason = "; ".join(problems) if problems else ("learning baseline" if result.learning else "")
+        reasons = [*problems, *(["learning baseline"] if result.learning and not problems else [])]
+        if result.undecided:
+            reasons.append(result.undecided)
+            self.undecided += 1
+            self._note(f"pass {pass_id}: {result.undecided}")
+        msg.reason = "; ".join(reasons)
         for e in result.estimates:
             m = self._ModalEstimate()
             m.sensor_id, m.mode = e.sensor, e.mode
@@ -350,6 +357,7 @@ class LocatorNode(ScourNode):
         values: dict[str, Any] = {
             "windows": self.windows_done,
             "windows_with_problems": self.windows_bad,
+            "windows_undecided": self.undecided,
             "alerts": self.alerts,
             "baseline": "learning" if self.locator.learning() else "ready",
             "baseline_windows": self.locator.windows_learnt,

@@ -70,12 +70,21 @@ DIAGNOSTICS = Topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", LATCH
 """Latched: a node's first status goes out ~1 s after start, which can beat the discovery match
 with the recorder (seen: the locator's first status missing from the bag, 1 run in 8)."""
 
+FLOW = Topic(
+    "/bridge/flow",
+    "diagnostic_msgs/msg/DiagnosticArray",
+    Qos("reliable", "volatile", 100),
+    "every consumer of sample blocks → sim and replay: blocks taken per topic (back-pressure)",
+)
+"""Each status: name = the node, hardware_id = its life (restart count), values = topic → blocks
+taken (``scour_ros.flow``)."""
+
 LOCATIONS: dict[int, str] = dict(enumerate(LOCATION_NAMES))
 """ScourAlert.location codes → names (the constants LOCATION_* of scour_msgs/ScourAlert)."""
 
 
 def all_topics(sensors: tuple[str, ...] = SENSORS) -> list[Topic]:
-    out = [CLOCK_TOPIC, TRUTH, MODES, ALERTS, DIAGNOSTICS]
+    out = [CLOCK_TOPIC, TRUTH, MODES, ALERTS, DIAGNOSTICS, FLOW]
     for s in sensors:
         out += [raw(s), sensor(s), departure(s)]
     return out

@@ -62,6 +62,12 @@ NODES: dict[str, dict[str, Param]] = {
         "wait_for_subscribers_s": Param(60.0, "give up if the graph is not up by then, s", 0.0),
         "subscribers_per_raw_topic": Param(1, "sensor nodes + recorders to wait for on raw topics", 0),
         "subscribers_per_sensor_topic": Param(1, "locators + recorders to wait for on sensor topics", 0),
+        "max_lag_blocks": Param(
+            1000,
+            "hold the next block while a consumer is this many behind (< the blocks' QoS depth)",
+            1,
+            4000,
+        ),
     },
     "scour_sensor": {
         "sensor_id": Param("S1", "S1..S4", choices=SENSOR_NAMES),

@@ -13,6 +13,7 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 
 from msgs_schema import contract
+from scour_ros.flow import FlowReporter
 from scour_ros.runtime import diagnostic_array, qos_profile
 
 
@@ -33,11 +34,18 @@ class ScourNode(Node):
         self.published: dict[str, int] = defaultdict(int)
         self.received: dict[str, int] = defaultdict(int)
         self._rates: dict[str, tuple[float, int]] = {}
+        self.flow = FlowReporter(self, self.restarts)
+        """Reports the blocks this node has taken (``took_block``) on /bridge/flow: back-pressure."""
         self.diag_pub = self.create_publisher(
             contract.message_type(contract.DIAGNOSTICS.type),
             contract.DIAGNOSTICS.name,
             qos_profile(contract.DIAGNOSTICS.qos),
         )
+
+    def took_block(self, topic: str) -> None:
+        """Count one sample block taken from ``topic`` (reported for the producers' back-pressure)."""
+        self.received[topic] += 1
+        self.flow.took(self.received)
 
     def publish(self, publisher: Any, msg: Any) -> None:
         publisher.publish(msg)
@@ -77,11 +85,14 @@ class ScourNode(Node):
 
     def publish_diagnostics(self, level: int, message: str, values: dict[str, Any]) -> None:
         self.publish(self.diag_pub, diagnostic_array(self, level, message, values))
+        if any(self.received.values()):
+            self.flow.report(self.received)  # the status tick also says where this node has got to
 
     def stats(self) -> dict[str, Any]:
         return {"node": self.get_name(), "published": dict(self.published), "received": dict(self.received)}
 
     def on_shutdown(self) -> None:
+        self.flow.report(self.received)
         # Let the reliable subscribers (the recorder) acknowledge what is still in flight, so that
         # every message counted as published is also in the bag.
         if not self.wait_for_delivery(list(self.publishers), timeout_s=5.0):

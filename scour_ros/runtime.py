@@ -136,3 +136,10 @@ def qos_profile(qos: Qos) -> Any:
             else DurabilityPolicy.VOLATILE
         ),
     )
+
+
+def rclpy_spin_once(node: Any, timeout_s: float) -> None:
+    """Handle what has arrived for a node that is not spinning (a producer's ``run`` loop)."""
+    import rclpy
+
+    rclpy.spin_once(node, timeout_sec=timeout_s)

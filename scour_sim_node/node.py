@@ -22,8 +22,9 @@ import numpy as np
 
 from bridge_model.config import BridgeConfig
 from msgs_schema import contract, params
+from scour_ros.flow import FlowGate, read_report
 from scour_ros.node_base import ScourNode
-from scour_ros.runtime import qos_profile, seconds_to_stamp, spin_node
+from scour_ros.runtime import qos_profile, rclpy_spin_once, seconds_to_stamp, spin_node
 from scour_sim_node.config import SimulationConfig, World
 from scour_sim_node.vbi import Pass
 
@@ -61,6 +62,12 @@ class ScourSimNode(ScourNode):
         }
         self.clock_pub = self.create_publisher(Clock, contract.CLOCK_TOPIC.name, q(contract.CLOCK_TOPIC.qos))
         self.truth_pub = self.create_publisher(PassTruth, contract.TRUTH.name, q(contract.TRUTH.qos))
+        self.gate = FlowGate(max_lag_blocks=v["max_lag_blocks"])
+        self.create_subscription(
+            contract.message_type(contract.FLOW.type), contract.FLOW.name, self._on_flow, q(contract.FLOW.qos)
+        )
+        self.flow_waits_s = 0.0
+        """Wall time spent waiting for the slowest consumer (back-pressure)."""
         self.get_logger().info(
             f"scenario {path}: {len(self.scenario.passes)} passes, dt {self.sim.dt} s, "
             f"blocks of {self.block_size}"
@@ -78,6 +85,23 @@ class ScourSimNode(ScourNode):
             if time.monotonic() - t0 > self.wait_s:
                 raise TimeoutError(f"too few subscribers on {missing[0]} after {self.wait_s:g} s")
             time.sleep(0.05)
+
+    def _on_flow(self, msg: Any) -> None:
+        for node, life, taken in read_report(msg):
+            self.gate.report(node, life, taken, self._published_raw())
+
+    def _published_raw(self) -> dict[str, int]:
+        return {contract.raw(s).name: self.published[contract.raw(s).name] for s in self.sensors}
+
+    def _wait_for_consumers(self) -> None:
+        """Back-pressure: hold the next block while a live consumer is too far behind."""
+        rclpy_spin_once(self, 0.0)
+        if not self.gate.must_wait(self._published_raw()):
+            return
+        t0 = time.monotonic()
+        while self.gate.must_wait(self._published_raw()):
+            rclpy_spin_once(self, 0.005)
+        self.flow_waits_s += time.monotonic() - t0
 
     def _truth(self, pass_id: int, p: Pass, t_offset: float) -> Any:
         spec = p.spec
@@ -109,6 +133,7 @@ class ScourSimNode(ScourNode):
                 f"scour {spec.scour.as_dict()}"
             )
             for block in p.blocks(self.block_size):
+                self._wait_for_consumers()
                 t_first = t_offset + float(block.t[0])
                 stamp = seconds_to_stamp(t_first)
                 for j, s in enumerate(self.sensors):
@@ -139,6 +164,7 @@ class ScourSimNode(ScourNode):
                     "blocks": blocks,
                     "blocks_per_s": f"{self.rate('blocks', blocks):.1f}",
                     "sim_time_s": f"{t_offset:.3f}",
+                    "waited_for_consumers_s": f"{self.flow_waits_s:.2f}",
                 },
             )
         blocks = sum(self.published[contract.raw(s).name] for s in self.sensors)

@@ -25,6 +25,7 @@ import numba
 import numpy as np
 import scipy.linalg
 from numpy.typing import NDArray
+from threadpoolctl import threadpool_limits
 
 from bridge_model.config import BridgeConfig, ScourState
 from bridge_model.fem.bridge import RZ, UX, UY, BridgeModel, assemble
@@ -79,6 +80,14 @@ class BridgeDynamics:
 
 @lru_cache(maxsize=8)
 def bridge_dynamics(config: BridgeConfig, scour: ScourState, sim: SimulationConfig) -> BridgeDynamics:
+    """The modal basis and step operators of one scour state, on one BLAS thread: a multi-threaded
+    eigen-solve rounds differently (1e-9), and the same scenario and seed must give the same bag
+    in a node, a test or a study worker, whatever their thread count."""
+    with threadpool_limits(1):
+        return _bridge_dynamics(config, scour, sim)
+
+
+def _bridge_dynamics(config: BridgeConfig, scour: ScourState, sim: SimulationConfig) -> BridgeDynamics:
     model = assemble(config, scour)
     K, M = model.K.toarray(), model.M.toarray()
     w2, phi = scipy.linalg.eigh(K, M)

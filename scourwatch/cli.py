@@ -147,25 +147,37 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
 
 def cmd_soak(args: argparse.Namespace) -> int:
-    """A seeded random-fault soak on a healthy bridge, checked: no false alarm, every crash
-    restarted, every published message in the bag."""
-    from scourwatch.soak import run_soak, soak_scenario
+    """A seeded random-fault soak (or, with --seeds, many), checked: no false alarm, every crash
+    restarted, every published message in the bag; with --scour, the scour located in time."""
+    from scourwatch.soak import parse_seeds, run_soak, scour_event, soak_scenario
 
     _check_domain(args.domain_id)
-    try:
-        doc = soak_scenario(args.passes, args.seed)
-    except ValueError as exc:
-        raise UsageError(str(exc)) from None
     out = Path(args.out)
     if out.exists() and any(out.iterdir()):
         raise UsageError(f"--out {out}: exists and is not empty")
+    try:
+        seeds = parse_seeds(args.seeds) if args.seeds else [args.seed]
+        for s in seeds:
+            soak_scenario(args.passes, s, scour=scour_event(args.passes, s) if args.scour else None)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    if args.workers < 1:
+        raise UsageError("--workers must be ≥ 1")
+    if args.seeds:
+        return _soak_sweep(args, seeds, out)
+    scour = scour_event(args.passes, args.seed) if args.scour else None
+    doc = soak_scenario(args.passes, args.seed, scour=scour)
     crashes = sum(f["kind"] == "crash" for f in doc["faults"])
     print(
         f"scourwatch soak: {len(doc['passes'])} passes, {len(doc['faults'])} faults "
-        f"({crashes} crashes), seed {args.seed}, in {out}",
+        f"({crashes} crashes), seed {args.seed}"
+        + (f", {scour['depth_m']:g} m at {scour['support']} from pass {scour['from_pass']}" if scour else "")
+        + f", in {out}",
         flush=True,
     )
-    report = run_soak(args.passes, args.seed, out, args.domain_id, on_event=_event_printer("soak"))
+    report = run_soak(
+        args.passes, args.seed, out, args.domain_id, on_event=_event_printer("soak"), scour=scour
+    )
     print(
         f"done in {report.wall_s:.1f} s: {len(report.alerts)} alert(s), {len(report.restarts)} restart(s), "
         f"{len(report.windows_not_used)} window(s) not used, {report.messages_in_bag} messages in the bag"
@@ -173,6 +185,25 @@ def cmd_soak(args: argparse.Namespace) -> int:
     for p in report.problems:
         print(f"scourwatch soak: FAIL: {p}", file=sys.stderr)
     return 1 if report.problems else 0
+
+
+def _soak_sweep(args: argparse.Namespace, seeds: list[int], out: Path) -> int:
+    from tqdm import tqdm
+
+    from scourwatch.soak import soak_sweep
+
+    print(f"scourwatch soak: {len(seeds)} seeds × {args.passes} passes, {args.workers} worker(s), in {out}")
+    with tqdm(total=len(seeds), desc="soaks", unit="soak", file=sys.stderr) as bar:
+
+        def progress(r: Any) -> None:
+            bar.update(1)
+            if r.problems:
+                tqdm.write(f"seed {r.seed}: FAIL: {'; '.join(r.problems)}", file=sys.stderr)
+
+        reports = soak_sweep(seeds, args.passes, out, args.workers, args.scour, progress=progress)
+    failed = [r.seed for r in reports if r.problems]
+    print(f"{len(reports) - len(failed)}/{len(reports)} soaks passed; wrote {out / 'summary.md'}")
+    return 1 if failed else 0
 
 
 def _check_domain(domain_id: int) -> None:
@@ -408,6 +439,11 @@ def _add_soak(sub: Any) -> None:
     p = sub.add_parser("soak", help="seeded random sensor faults on a healthy bridge, checked end to end")
     p.add_argument("--passes", type=int, default=20)
     p.add_argument("--seed", type=int, default=1)
+    p.add_argument(
+        "--seeds", metavar="A-B", help="a sweep: many seeds (e.g. 1-50 or 3,7,23), a summary table"
+    )
+    p.add_argument("--scour", action="store_true", help="scour appears half-way (support by seed, 0.5–2 m)")
+    p.add_argument("--workers", type=int, default=1, help="soaks run at once in a sweep (default 1)")
     p.add_argument("--out", default="out/soak", help="scenario, logs, stats, bag and soak.json go here")
     p.add_argument("--domain-id", type=int, default=43)
     p.set_defaults(func=cmd_soak)

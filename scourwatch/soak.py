@@ -9,7 +9,10 @@ on a different sensor, within the launcher's restart budget).
 from __future__ import annotations
 
 import json
+import multiprocessing
+import time
 from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -17,7 +20,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from bridge_model.names import SENSOR_NAMES
+from bridge_model.names import SENSOR_NAMES, SUPPORTS
 from msgs_schema.records import Alert
 from scourwatch.bag.rosbag2 import info as bag_info
 from scourwatch.launch import RunOptions, run_graph
@@ -26,14 +29,44 @@ from sensor_nodes.faults import KINDS
 SENSORS = SENSOR_NAMES
 
 
-def soak_scenario(passes: int = 20, seed: int = 0, baseline: int = 3, max_crashes: int = 2) -> dict[str, Any]:
+SCOUR_DEPTHS_M = (0.5, 1.0, 1.5, 2.0)
+"""Depths a scour soak draws from (issue 18: 0.5–2 m)."""
+
+
+def scour_event(passes: int, seed: int) -> dict[str, Any]:
+    """The scour a scour soak of this seed meets: support by seed (lhs, pier, rhs in turn), a depth
+    drawn from SCOUR_DEPTHS_M, appearing half-way and staying."""
+    rng = np.random.default_rng([seed, 18])
+    return {
+        "support": SUPPORTS[seed % len(SUPPORTS)],
+        "depth_m": float(rng.choice(SCOUR_DEPTHS_M)),
+        "from_pass": passes // 2,
+    }
+
+
+def soak_scenario(
+    passes: int = 20,
+    seed: int = 0,
+    baseline: int = 3,
+    max_crashes: int = 2,
+    scour: dict[str, Any] | None = None,
+) -> dict[str, Any]:
+    """The soak's scenario document: passes and faults drawn from ``seed``; with ``scour``
+    (``scour_event``), that support scoured from its pass on (the draws are the same either way)."""
     if passes <= baseline or baseline < 2:
         raise ValueError(f"passes = {passes}, baseline = {baseline}: need passes > baseline ≥ 2")
+    if scour is not None and not baseline < scour["from_pass"] < passes:
+        raise ValueError(
+            f"scour from pass {scour['from_pass']}: must come after the baseline, within the soak"
+        )
     rng = np.random.default_rng(seed)
     plan: list[dict[str, Any]] = [
         {"speed_kmh": round(float(rng.uniform(60, 100)), 1), "road_class": str(rng.choice(["A", "B"]))}
         for _ in range(passes)
     ]
+    if scour is not None:
+        for p in plan[scour["from_pass"] :]:
+            p["scour"] = {scour["support"]: scour["depth_m"]}
     faults: list[dict[str, Any]] = []
     crashed: set[str] = set()
     kinds = [k for k in KINDS if k != "crash"]
@@ -72,6 +105,10 @@ def published_totals(stats: dict[str, dict[str, Any]]) -> dict[str, int]:
     return totals
 
 
+LOCATE_WITHIN_PASSES = 2
+"""A scour soak's scour must be alerted, naming its support, within this many passes of appearing."""
+
+
 def verdict(
     alerts: list[Alert],
     crashes: int,
@@ -79,11 +116,27 @@ def verdict(
     failed: list[str],
     published: dict[str, int],
     recorded: dict[str, int],
+    scour: dict[str, Any] | None = None,
 ) -> list[str]:
-    """What the soak got wrong ([] = passed): a false alarm (the bridge is healthy), a crash not
+    """What the soak got wrong ([] = passed): a false alarm (an alert before the scour, or naming a
+    support that is not scoured), scour not alerted within LOCATE_WITHIN_PASSES, a crash not
     restarted or a node failed, a message published but not in the bag. /diagnostics is left out:
     the recorder's own last status is published after it stopped recording."""
-    problems = [f"false alarm: pass {a.pass_id} at {a.location}" for a in alerts]
+    problems = []
+    for a in alerts:
+        if scour is None or a.pass_id < scour["from_pass"]:
+            problems.append(f"false alarm: pass {a.pass_id} at {a.location}")
+        elif set(a.supports) != {scour["support"]}:
+            problems.append(
+                f"wrong support: pass {a.pass_id} at {a.location} ({scour['support']} is scoured)"
+            )
+    if scour is not None:
+        due = range(scour["from_pass"], scour["from_pass"] + LOCATE_WITHIN_PASSES)
+        if not any(a.pass_id in due and a.supports == [scour["support"]] for a in alerts):
+            problems.append(
+                f"{scour['depth_m']:g} m at {scour['support']} from pass {scour['from_pass']}: "
+                f"not located within {LOCATE_WITHIN_PASSES} passes"
+            )
     if restarts < crashes:
         problems.append(f"{crashes} injected crashes, {restarts} restarts")
     problems += [f"node failed: {n}" for n in failed]
@@ -102,6 +155,7 @@ SOAK_PARAMS = (
 
 @dataclass
 class SoakReport:
+    seed: int
     passes: int
     faults: list[dict[str, Any]]
     alerts: list[Alert]
@@ -111,6 +165,10 @@ class SoakReport:
     problems: list[str]
     """What the soak got wrong; [] = passed."""
     wall_s: float
+    scour: dict[str, Any] | None = None
+    """The scour event of a scour soak (None: a healthy soak)."""
+    bag_complete: bool = True
+    """Every message each node life published is in the bag."""
 
     def to_json(self) -> dict[str, Any]:
         d = asdict(self)
@@ -119,10 +177,12 @@ class SoakReport:
         return d
 
 
-def prepare_soak(passes: int, seed: int, out: Path) -> tuple[Path, Path, dict[str, Any]]:
+def prepare_soak(
+    passes: int, seed: int, out: Path, scour: dict[str, Any] | None = None
+) -> tuple[Path, Path, dict[str, Any]]:
     """Write the soak's scenario and params into ``out`` (must be empty or new); their paths and
     the scenario document. ValueError for a bad request."""
-    doc = soak_scenario(passes, seed)
+    doc = soak_scenario(passes, seed, scour=scour)
     if out.exists() and any(out.iterdir()):
         raise ValueError(f"--out {out}: exists and is not empty")
     out.mkdir(parents=True, exist_ok=True)
@@ -134,22 +194,29 @@ def prepare_soak(passes: int, seed: int, out: Path) -> tuple[Path, Path, dict[st
 
 
 def run_soak(
-    passes: int, seed: int, out: Path, domain_id: int, on_event: Callable[[str], None] | None = None
+    passes: int,
+    seed: int,
+    out: Path,
+    domain_id: int,
+    on_event: Callable[[str], None] | None = None,
+    scour: dict[str, Any] | None = None,
 ) -> SoakReport:
     """One seeded soak through the whole graph, recorded and checked; ``out/soak.json`` holds it."""
-    scenario_path, params, doc = prepare_soak(passes, seed, out)
+    scenario_path, params, doc = prepare_soak(passes, seed, out, scour)
     crashes = sum(f["kind"] == "crash" for f in doc["faults"])
     options = RunOptions(scenario_path, params, domain_id, out / "logs", out / "stats", bag=out / "bag")
     result = run_graph(options, on_event=on_event)
     recorded = {t.name: t.count for t in bag_info(out / "bag").topics}
+    published = published_totals(result.stats)
     problems = verdict(
-        result.alerts, crashes, len(result.restarts), result.failed, published_totals(result.stats), recorded
+        result.alerts, crashes, len(result.restarts), result.failed, published, recorded, scour
     )
     if result.recording_error:
         problems.append(f"recording stopped: {result.recording_error}")
     if len(result.windows) < len(doc["passes"]):
         problems.append(f"{len(result.windows)}/{len(doc['passes'])} passes processed")
     report = SoakReport(
+        seed=seed,
         passes=len(doc["passes"]),
         faults=doc["faults"],
         alerts=result.alerts,
@@ -158,6 +225,116 @@ def run_soak(
         messages_in_bag=sum(recorded.values()),
         problems=problems,
         wall_s=result.wall_s,
+        scour=scour,
+        bag_complete=not any("in the bag" in p for p in problems),
     )
     (out / "soak.json").write_text(json.dumps(report.to_json(), indent=1))
     return report
+
+
+def parse_seeds(text: str) -> list[int]:
+    """``"1-50"``, ``"3,7,23"`` or ``"1-5,23"`` → the seeds, in order, each once."""
+    seeds: list[int] = []
+    for part in text.split(","):
+        lo, sep, hi = part.strip().partition("-")
+        try:
+            a, b = int(lo), int(hi) if sep else int(lo)
+        except ValueError:
+            raise ValueError(f"--seeds {text!r}: expected A-B or a comma list of seeds, e.g. 1-50") from None
+        if a < 0 or b < a:
+            raise ValueError(f"--seeds {text!r}: {part!r} is not a range of seeds ≥ 0")
+        seeds += [s for s in range(a, b + 1) if s not in seeds]
+    return seeds
+
+
+def _sweep_one(args: tuple[int, int, Path, int, bool]) -> SoakReport:
+    seed, passes, out, domain_id, with_scour = args
+    scour = scour_event(passes, seed) if with_scour else None
+    return run_soak(passes, seed, out / f"seed_{seed:03d}", domain_id, scour=scour)
+
+
+def soak_sweep(
+    seeds: list[int],
+    passes: int,
+    out: Path,
+    workers: int = 1,
+    with_scour: bool = False,
+    first_domain: int = 50,
+    progress: Callable[[SoakReport], None] | None = None,
+) -> list[SoakReport]:
+    """Many seeded soaks (each a whole graph in its own domain) on a pool of worker processes, as
+    the study runs its passes; ``out/summary.json`` and ``out/summary.md`` hold the table."""
+    out.mkdir(parents=True, exist_ok=True)
+    jobs = [(s, passes, out, first_domain + k % 40, with_scour) for k, s in enumerate(seeds)]
+    reports: dict[int, SoakReport] = {}
+    ctx = multiprocessing.get_context("fork")
+    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+        for report in pool.map(_sweep_one, jobs):
+            reports[report.seed] = report
+            if progress is not None:
+                progress(report)
+    ordered = [reports[s] for s in seeds]
+    write_sweep_summary(ordered, out)
+    return ordered
+
+
+def write_sweep_summary(reports: list[SoakReport], out: Path) -> None:
+    """Per seed: faults by kind, restarts, windows not used, false alarms, location, bag complete."""
+    rows = []
+    for r in reports:
+        kinds: dict[str, int] = {}
+        for f in r.faults:
+            kinds[f["kind"]] = kinds.get(f["kind"], 0) + 1
+        false_alarms = [p for p in r.problems if p.startswith(("false alarm", "wrong support"))]
+        rows.append({
+            "seed": r.seed,
+            "faults": kinds,
+            "restarts": len(r.restarts),
+            "windows_not_used": len(r.windows_not_used),
+            "false_alarms": len(false_alarms),
+            "scour": r.scour,
+            "located": None if r.scour is None else not any("not located" in p for p in r.problems),
+            "bag_complete": r.bag_complete,
+            "problems": r.problems,
+            "wall_s": round(r.wall_s, 1),
+        })  # fmt: skip
+    (out / "summary.json").write_text(json.dumps(rows, indent=1))
+    scoured = [row for row in rows if row["scour"] is not None]
+    lines = [
+        "# scourwatch soak sweep",
+        "",
+        f"{len(rows)} seeded soaks of {reports[0].passes if reports else 0} passes each "
+        f"(`scourwatch soak --seeds …`{' --scour' if scoured else ''}); generated "
+        f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}.",
+        "",
+        f"- false alarms: {sum(r['false_alarms'] for r in rows)} in {len(rows)} soaks",
+        f"- crashes restarted: {sum(r['restarts'] for r in rows)} restarts for "
+        f"{sum(r['faults'].get('crash', 0) for r in rows)} injected crashes",
+        f"- bags complete: {sum(r['bag_complete'] for r in rows)}/{len(rows)}",
+    ]
+    if scoured:
+        ok = sum(bool(r["located"]) for r in scoured)
+        lines.append(f"- scour located within {LOCATE_WITHIN_PASSES} passes: {ok}/{len(scoured)}")
+    lines += [
+        f"- soaks passed: {sum(not r['problems'] for r in rows)}/{len(rows)}",
+        "",
+        "| seed | faults by kind | restarts | windows not used | false alarms | scour | located | bag "
+        "| wall s |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        kinds = ", ".join(f"{k} {n}" for k, n in sorted(r["faults"].items())) or "–"
+        sc = (
+            "–"
+            if r["scour"] is None
+            else f"{r['scour']['support']} {r['scour']['depth_m']:g} m @ {r['scour']['from_pass']}"
+        )
+        located = "–" if r["located"] is None else ("yes" if r["located"] else "**no**")
+        lines.append(
+            f"| {r['seed']} | {kinds} | {r['restarts']} | {r['windows_not_used']} | {r['false_alarms']} "
+            f"| {sc} | {located} | {'complete' if r['bag_complete'] else '**incomplete**'} | {r['wall_s']} |"
+        )
+    problems = [(r["seed"], p) for r in rows for p in r["problems"]]
+    if problems:
+        lines += ["", "## Problems", "", *(f"- seed {s}: {p}" for s, p in problems)]
+    (out / "summary.md").write_text("\n".join(lines) + "\n")

@@ -312,6 +312,8 @@ class Outcome:
     z_scores: dict[str, float]
     shifts_percent: dict[str, float]
     error: str = ""
+    undecided: str = ""
+    """Why the locator gave no decision, or why its alarm was no alert (``WindowResult.undecided``)."""
 
     @property
     def correct(self) -> bool:
@@ -357,6 +359,7 @@ def decide(results: list[JobResult], config: StudyConfig, method: str = "pencil"
                 res.confidence,
                 res.z_scores,
                 res.shifts_percent,
+                undecided=res.undecided,
             )
         )
     return outcomes

@@ -159,7 +159,9 @@ def _why(o: Outcome) -> str:
     return (
         f"truth {o.job.location} {dict(zip(SUPPORTS, o.job.depths_m, strict=True))}, located {o.location} "
         f"{o.supports}; {o.job.speed_kmh:g} km/h, road {o.job.road_class}, SNR {o.job.snr:g}; "
-        f"shifts {sh}; {z}" + (f"; error {o.error}" if o.error else "")
+        f"shifts {sh}; {z}"
+        + (f"; error {o.error}" if o.error else "")
+        + (f"; {o.undecided}" if o.undecided else "")
     )
 
 
@@ -350,4 +352,5 @@ def _outcome_json(o: Outcome) -> dict[str, Any]:
         "snr": o.job.snr,
         "mass_factor": o.job.mass_factor,
         "error": o.error,
+        "undecided": o.undecided,
     }

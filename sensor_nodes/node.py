@@ -66,7 +66,7 @@ class SensorNode(ScourNode):
         self.on_timer()  # a first status at once (latched): a restarted sensor says so before data flows
 
     def on_block(self, msg: Any) -> None:
-        self.received[self.sub.topic_name] += 1
+        self.took_block(self.sub.topic_name)
         pid, first = int(msg.pass_id), int(msg.first_index)
         if self.plan is None:
             self.plan = FaultPlan(self.faults, msg.sample_rate_hz)
@@ -87,6 +87,11 @@ class SensorNode(ScourNode):
                 self._problem(f"pass {pid}: joined at sample {first}; no departure detection this pass")
                 det = self.detectors[pid] = _Dead()  # type: ignore[assignment]
         event = None
+        if problem and getattr(det, "event", None) is None and not isinstance(det, _Dead):
+            # A stuck or clipped stretch looks like the end of forcing (the deck modes stop ringing):
+            # a departure dated from it would cut the window while the truck is still on the deck.
+            self._problem(f"pass {pid}: departure detection stopped: {problem}")
+            det = self.detectors[pid] = _Dead()  # type: ignore[assignment]
         try:
             event = det.feed(noisy, first)
         except ValueError as exc:  # gap or bad samples: this pass's detection is abandoned, said once

@@ -221,3 +221,19 @@ def test_a_killed_locator_comes_back_with_its_baseline(tmp_path):
     assert [(a["pass"], a["location"]) for a in alerts] == [(11, "pier")], alerts
     # A pass whose data went only to the dead life is reported as lost, not waited for.
     assert "12/12 passes processed" in r.stdout or "lost to a restart" in r.stdout
+
+
+def test_losing_s2_for_the_whole_scenario_still_alarms_on_m1_and_locates(tmp_path):
+    """Issue 18: S2 never delivers a block. The locator marks it offline, learns its baseline and
+    identifies M1 from S1, S3 and S4, raises nothing on the healthy passes and locates 1 m of scour
+    at the LHS abutment, the pier and the RHS abutment (passes 4, 6, 8) — alarms on M1 alone."""
+    r, alerts = run(tmp_path, "graph_no_s2.yaml", "--params", str(DATA / "params_no_s2.yaml"))
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert [(a["pass"], a["supports"]) for a in alerts] == [(4, ["lhs"]), (6, ["pier"]), (8, ["rhs"])], alerts
+    for a in alerts:
+        assert "S2" not in a["sensors_used"]
+        assert a["shifts_percent"]["M1"] < -0.3  # M1 itself moved: the alarm is on M1
+        (support,) = a["supports"]
+        assert a["depths_m"][support] == pytest.approx(1.0, abs=0.5)
+    log = (tmp_path / "logs" / "scour_locator.log").read_text()
+    assert "S2 offline" in log

@@ -174,3 +174,74 @@ def test_locator_config_validates_the_alarm_rule():
                 {"baseline_passes": 1}):  # fmt: skip
         with pytest.raises(ValueError):
             LocatorConfig(**bad)
+
+
+def _taught_locator(sigma: dict[str, float], n: int = 6, seed: int = 4):
+    """A locator whose baseline holds ``n`` healthy windows per tracked mode at the design
+    frequencies, each with the relative σ of ``sigma`` (per mode)."""
+    from locator_node.identify import ModalEstimate
+    from locator_node.locate import PLAN, Locator, LocatorConfig
+    from scourwatch.study import design_frequencies_hz
+
+    ref = design_frequencies_hz()
+    loc = Locator(ref, LocatorConfig(baseline_passes=n))
+    rng = np.random.default_rng(seed)
+    for _ in range(n):
+        found = []
+        for m in PLAN:
+            s = sigma[m.mode] * ref[m.mode]
+            found.append(ModalEstimate(ref[m.mode] + s * rng.standard_normal(), 0.03, 0.9, "pencil", s))
+        loc.decide(found)
+    assert not loc.learning()
+    return loc, ref
+
+
+def _window(loc, ref, shifts: dict[tuple[str, str], float], sigma: dict[str, float], missing=()):
+    from locator_node.identify import ModalEstimate
+
+    found = []
+    for m in loc.plan:
+        if m.sensor in missing or (m.mode, m.sensor) in missing:
+            found.append(None)
+            continue
+        f = ref[m.mode] * (1 + shifts.get((m.mode, m.sensor), 0.0) / 100)
+        found.append(ModalEstimate(f, 0.03, 0.9, "pencil", sigma[m.mode] * ref[m.mode]))
+    return loc.decide(found)
+
+
+SIGMA = {"M1": 1e-4, "M4": 2e-3, "M5": 2e-3, "M6": 1e-3}
+
+
+def test_no_m1_means_no_decision_not_a_local_mode_alarm():
+    """Issue 18 (seed 23, pass 9): with no M1 at any sensor the alarm used to fall back to the
+    local modes, and a wrong pole at S3 (M5 −23 %) became 'rhs 3.9 m'. Now the pass is not decided."""
+    loc, ref = _taught_locator(SIGMA)
+    no_m1 = tuple(("M1", s) for s in ("S1", "S2", "S3", "S4"))
+    res = _window(loc, ref, {("M5", "S3"): -23.2, ("M6", "S4"): -2.95}, SIGMA, missing=no_m1)
+    assert res.supports == [] and not res.alarm
+    assert "no M1 identified" in res.undecided
+
+
+def test_shifts_no_scour_state_explains_are_an_identification_problem():
+    """M1 down 0.3 % (an alarm), M5 −23 %: RHS scour that deep would lower M1 by ≈ 4 %, so no scour
+    state fits them together: no alert, and M5@S3 is named as the suspect — never 'rhs 3.9 m'."""
+    loc, ref = _taught_locator(SIGMA)
+    m1 = {("M1", s): -0.3 for s in ("S1", "S3", "S4")}
+    res = _window(loc, ref, {**m1, ("M5", "S3"): -23.2}, SIGMA, missing=("S2",))
+    assert res.alarm and res.supports == []
+    assert "no scour state explains" in res.undecided and "suspect M5@S3 -23." in res.undecided
+    assert res.fit_chi2 > loc.consistency_limit(res.fit_dof)
+
+
+def test_consistent_shifts_still_alarm_and_locate_without_s2():
+    """The FE shifts of 1 m at the RHS abutment, seen without S2 (M1 from S1, S3, S4): located."""
+    from locator_node.depth import ShiftModel
+
+    pred = ShiftModel().shifts((0.0, 0.0, 1.0))
+    loc, ref = _taught_locator(SIGMA)
+    shifts = {(m, s): pred[m] for m, s in (("M1", "S1"), ("M1", "S3"), ("M1", "S4"), ("M4", "S1"),
+                                            ("M5", "S3"), ("M6", "S4"))}  # fmt: skip
+    res = _window(loc, ref, shifts, SIGMA, missing=("S2",))
+    assert res.supports == ["rhs"] and res.undecided == ""
+    assert res.depths_m["rhs"] == pytest.approx(1.0, abs=0.25)
+    assert res.fit_chi2 <= loc.consistency_limit(res.fit_dof)

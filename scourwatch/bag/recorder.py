@@ -87,7 +87,7 @@ class Recorder(ScourNode):
             return
         try:
             self.writer.write(topic, data, int(info["received_timestamp"]), int(info["source_timestamp"]))
-            self.received[topic] += 1
+            self.took_block(topic)  # counts every message; only block streams enter the flow report
         except OSError as exc:
             self.failed = f"write failed ({errno.errorcode.get(exc.errno or 0, exc.errno)}: {exc.strerror})"
             self.get_logger().error(f"{self.failed}; stopping the recording, the bag stays readable")

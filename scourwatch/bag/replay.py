@@ -17,8 +17,9 @@ import yaml
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from msgs_schema import contract
+from scour_ros.flow import FlowGate, read_report
 from scour_ros.node_base import ScourNode
-from scour_ros.runtime import spin_node
+from scour_ros.runtime import qos_profile, rclpy_spin_once, spin_node
 from scourwatch.bag.rosbag2 import BagError, info, iter_raw
 
 
@@ -54,6 +55,15 @@ class Replayer(ScourNode):
         if options.clock and contract.CLOCK_TOPIC.name in {t.name for t in self.info.topics}:
             wanted.add(contract.CLOCK_TOPIC.name)
         self.topics = sorted(wanted)
+        self.gate = FlowGate(max_lag_blocks=options.max_lag)
+        self.create_subscription(
+            contract.message_type(contract.FLOW.type),
+            contract.FLOW.name,
+            lambda msg: [
+                self.gate.report(n, life, taken, self.published) for n, life, taken in read_report(msg)
+            ],
+            qos_profile(contract.FLOW.qos),
+        )
         self.pubs: dict[str, Any] = {}
         for t in self.info.topics:
             if t.name in wanted:
@@ -87,6 +97,9 @@ class Replayer(ScourNode):
                     due = (log_ns - first) / 1e9 / self.opt.rate - (time.monotonic() - wall0)
                     if due > 0:
                         time.sleep(due)
+                rclpy_spin_once(self, 0.0)
+                while self.gate.must_wait(self.published):  # back-pressure (scour_ros.flow)
+                    rclpy_spin_once(self, 0.005)
                 self.publish(self.pubs[topic], data)
                 n += 1
             self.get_logger().info(f"replayed {n} messages from {self.bag}")
@@ -110,6 +123,12 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
     ap.add_argument("--clock", action="store_true", help="also publish /clock from the bag")
     ap.add_argument("--wait", type=float, default=30.0, help="wait this long for subscribers")
     ap.add_argument("--subscribers", type=int, default=1, help="subscribers to wait for on every topic")
+    ap.add_argument(
+        "--max-lag",
+        type=int,
+        default=1000,
+        help="hold while a consumer is this many blocks behind (default 1000)",
+    )
     if "--ros-args" in argv:
         i = argv.index("--ros-args")
         ours, ros = argv[:i], argv[i:]
