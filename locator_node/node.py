@@ -48,6 +48,10 @@ class PassState:
     second_departure: set[str] = field(default_factory=set)
 
 
+NEVER_HEARD_S = 10.0
+"""A sensor never heard from is offline this long after the first block from any sensor."""
+
+
 class LocatorNode(ScourNode):
     def __init__(self) -> None:
         super().__init__("scour_locator")
@@ -98,6 +102,8 @@ class LocatorNode(ScourNode):
         self.last_problem = ""
         self._started = time.monotonic()
         self.last_wall: dict[str, float] = {}
+        self.first_wall: dict[str, float] = {}
+        """Sensor → monotonic time its first block arrived in this life."""
         """Sensor → monotonic time its last block arrived."""
         self.offline: set[str] = set()
         self.departure_reports: dict[tuple[str, int], int] = {}
@@ -126,6 +132,7 @@ class LocatorNode(ScourNode):
         self.blocks[s] += 1
         self.took_block(contract.sensor(s).name)
         self.last_wall[s] = time.monotonic()
+        self.first_wall.setdefault(s, self.last_wall[s])
         if s in self.offline:
             self.offline.discard(s)
             self._note(f"{s} back online")
@@ -255,10 +262,8 @@ class LocatorNode(ScourNode):
         if not ok and not windows:
             self._publish_bad(pass_id, st, start, n, "; ".join(problems))
             return
-        learning_before = self.locator.learning()
-        if not ok and learning_before:
-            self._publish_bad(pass_id, st, start, n, "; ".join(problems) + " (not used for the baseline)")
-            return
+        # While learning, the sensors whose windows are sound teach the baseline; a sensor's bad or
+        # missing window never does (a sensor lost from the start must not stop the learning).
         result = self.locator.process(windows, st.fs)
         self.windows_done += 1
         sensors = ", ".join(sorted(windows))
@@ -338,10 +343,14 @@ class LocatorNode(ScourNode):
         # A sensor silent while another one talks is offline; the graph then decides without it.
         talking = [s for s, t in self.last_wall.items() if now - t < self.offline_after_s]
         if talking:
+            first = min(self.first_wall.values())
             for s in contract.SENSORS:
                 heard = s in self.last_wall
-                silent = now - self.last_wall.get(s, self._started)  # never heard: since this life began
-                if s not in self.offline and silent > self.offline_after_s:
+                # Never heard: since the first block from anyone, and at least NEVER_HEARD_S (a sensor
+                # whose output waits for discovery to match must not be taken for a lost one).
+                silent = now - self.last_wall[s] if heard else now - first
+                limit = self.offline_after_s if heard else max(self.offline_after_s, NEVER_HEARD_S)
+                if s not in self.offline and silent > limit:
                     self.offline.add(s)
                     age = f"no data for {silent:.1f} s" if heard else f"no data in {silent:.1f} s since start"
                     self._note(f"{s} offline ({age}); locating with {', '.join(self.online())}")

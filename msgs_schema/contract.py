@@ -44,6 +44,8 @@ class Topic:
     """ROS type name, 'pkg/msg/Type'."""
     qos: Qos
     doc: str
+    recorded: bool = True
+    """False for control traffic the recorder leaves out (the flow reports)."""
 
 
 def raw(sensor: str) -> Topic:
@@ -75,9 +77,16 @@ FLOW = Topic(
     "diagnostic_msgs/msg/DiagnosticArray",
     Qos("reliable", "volatile", 100),
     "every consumer of sample blocks → sim and replay: blocks taken per topic (back-pressure)",
+    recorded=False,
 )
 """Each status: name = the node, hardware_id = its life (restart count), values = topic → blocks
-taken (``scour_ros.flow``)."""
+taken (``scour_ros.flow``). Not recorded: control traffic, and the recorder reports too."""
+
+
+def unrecorded_topics() -> set[str]:
+    """Topics the recorder leaves out (so a bag's completeness is judged without them)."""
+    return {t.name for t in all_topics() if not t.recorded}
+
 
 LOCATIONS: dict[int, str] = dict(enumerate(LOCATION_NAMES))
 """ScourAlert.location codes → names (the constants LOCATION_* of scour_msgs/ScourAlert)."""

@@ -21,6 +21,7 @@ import numpy as np
 import yaml
 
 from bridge_model.names import SENSOR_NAMES, SUPPORTS
+from msgs_schema import contract
 from msgs_schema.records import Alert
 from scourwatch.bag.rosbag2 import info as bag_info
 from scourwatch.launch import RunOptions, run_graph
@@ -141,7 +142,11 @@ def verdict(
         problems.append(f"{crashes} injected crashes, {restarts} restarts")
     problems += [f"node failed: {n}" for n in failed]
     for topic, n in sorted(published.items()):
-        if topic != "/diagnostics" and recorded.get(topic, 0) != n:
+        if (
+            topic != "/diagnostics"
+            and topic not in contract.unrecorded_topics()
+            and recorded.get(topic, 0) != n
+        ):
             problems.append(f"{topic}: {n} published, {recorded.get(topic, 0)} in the bag")
     return problems
 

@@ -26,6 +26,8 @@ import numpy as np
 import scipy.signal
 from numpy.typing import NDArray
 
+from msgs_schema.samples import sample_problem
+
 
 @dataclass(frozen=True)
 class DepartureConfig:
@@ -106,6 +108,11 @@ class DepartureDetector:
             raise ValueError(f"gap or overlap: expected sample {self._next}, got {first_index}")
         if not np.all(np.isfinite(x)):
             raise ValueError(f"non-finite samples in the block starting at {first_index}")
+        problem = sample_problem(x, first_index)
+        if problem:
+            # A stuck or clipped stretch looks like the end of forcing (the deck modes stop
+            # ringing): dating the departure from it would cut the window with the truck on the deck.
+            raise ValueError(problem)
         self._next = first_index + x.size
         hp, self._hp_zi = scipy.signal.sosfilt(self._hp, x, zi=self._hp_zi)
         self._remember(first_index, np.abs(hp))

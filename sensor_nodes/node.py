@@ -87,11 +87,6 @@ class SensorNode(ScourNode):
                 self._problem(f"pass {pid}: joined at sample {first}; no departure detection this pass")
                 det = self.detectors[pid] = _Dead()  # type: ignore[assignment]
         event = None
-        if problem and getattr(det, "event", None) is None and not isinstance(det, _Dead):
-            # A stuck or clipped stretch looks like the end of forcing (the deck modes stop ringing):
-            # a departure dated from it would cut the window while the truck is still on the deck.
-            self._problem(f"pass {pid}: departure detection stopped: {problem}")
-            det = self.detectors[pid] = _Dead()  # type: ignore[assignment]
         try:
             event = det.feed(noisy, first)
         except ValueError as exc:  # gap or bad samples: this pass's detection is abandoned, said once

@@ -15,6 +15,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from msgs_schema import contract
+
 pytest.importorskip("rclpy", reason="ROS 2 (make install) is needed for bag tests")
 pytest.importorskip("scour_msgs", reason="scour_msgs is built by make install")
 
@@ -117,7 +119,7 @@ def test_nothing_lost_published_equals_recorded_for_every_topic(recorded):
     _, bag, _, stats = recorded
     published = Counter()
     for s in stats:
-        published.update(s["published"])
+        published.update({k: n for k, n in s["published"].items() if k not in contract.unrecorded_topics()})
     in_bag = {t.name: t.count for t in rosbag2.info(bag).topics}
     assert set(published) == set(in_bag), set(published) ^ set(in_bag)
     for topic, n in published.items():

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 
+from msgs_schema import contract
 from tests.test_graph import DATA, SCOURWATCH, domain, env, run, when_logged
 
 pytest.importorskip("rclpy", reason="ROS 2 (make install) is needed for graph tests")
@@ -94,7 +95,8 @@ def test_injected_faults_are_named_repaired_or_skipped_and_raise_no_false_alarm(
         for topic, n in st["published"].items():
             published[topic] = published.get(topic, 0) + n
     for topic, n in published.items():
-        if topic != "/diagnostics":  # the recorder's own last status is written after it stops
+        # The recorder's own last status is written after it stops; flow reports are not recorded.
+        if topic != "/diagnostics" and topic not in contract.unrecorded_topics():
             assert len(bag_messages(bag, topic)) == n, topic
 
 

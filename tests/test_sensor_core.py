@@ -77,6 +77,20 @@ def test_departure_streaming_equals_batch_and_checks_input(passes):
         DepartureDetector(1000.0).feed(np.array([0.0, np.nan]), 0)
 
 
+def test_a_stuck_channel_is_not_taken_for_the_departure(passes):
+    """Issue 18 (soak seed 23): S2 stuck while the truck was on the deck looked like the end of
+    forcing, and the window was cut with the truck still on it (M5, M6 −2.9 %). A stuck or
+    clipped stretch before the departure stops that sensor's detection instead."""
+    r = passes[(60.0, "B")]
+    x = NoiseSource(1e-4, seed=1).add(r.accel[:, 1])
+    i_stuck = round((r.departure_time - 1.5) * 1000)
+    x[i_stuck : i_stuck + 1500] = x[i_stuck]
+    with pytest.raises(ValueError, match="stuck channel"):
+        detect_departure(x, 1000.0)
+    clean = NoiseSource(1e-4, seed=1).add(r.accel[:, 1])
+    assert detect_departure(clean, 1000.0) is not None
+
+
 def test_no_vehicle_no_departure():
     x = NoiseSource(1e-3, seed=2).add(np.zeros(60_000))
     assert detect_departure(x, 1000.0) is None

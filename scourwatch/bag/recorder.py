@@ -21,7 +21,7 @@ from scour_ros.runtime import spin_node
 from scourwatch.bag.rosbag2 import BagError, BagWriter, qos_dict
 from scourwatch.bag.schema import SchemaError, full_definition, type_hash
 
-SKIP = {"/rosout", "/parameter_events"}
+SKIP = {"/rosout", "/parameter_events", *contract.unrecorded_topics()}
 
 
 class Recorder(ScourNode):
@@ -35,6 +35,8 @@ class Recorder(ScourNode):
         self.subs: dict[str, Any] = {}
         self.failed: str | None = None
         for t in contract.all_topics():
+            if not t.recorded:
+                continue
             self._subscribe(t.name, t.type, t.qos)
         self._discover()
         self.create_timer(v["discovery_period_s"], self._discover)
