@@ -9,7 +9,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export ROS_DOMAIN_ID ?= 42
 export MPLBACKEND ?= Agg
 
-.PHONY: install test test-net demo lint bench study soak soak-sweep sample-bag clean
+.PHONY: install test test-net test-load demo lint bench study soak soak-sweep sample-bag clean
 
 install: $(STAMP)
 	@$(PY) -m scour_ros.build_interfaces
@@ -28,6 +28,10 @@ test: install
 # Issue 7's multi-host tests: network namespaces joined by an impairing relay (root, /dev/net/tun).
 test-net: install
 	$(PY) -m pytest -q -rs -m net tests/test_net.py
+
+# Issue 18's load test: 60 passes with the sim asked for 1000× real time, nothing lost (≈ 1.5 min).
+test-load: install
+	$(PY) -m pytest -q -m load tests/test_load.py
 
 lint: install
 	$(VENV)/bin/ruff check .

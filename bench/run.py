@@ -205,8 +205,10 @@ def bench_opensees(speed_kmh: float, n_steps: int) -> dict[str, Any]:
     }
 
 
-def bench_graph(speed_kmh: float = 30.0) -> dict[str, Any]:
-    """One pass end to end through every node process (unpaced), zero-loss check, CPU per node."""
+def bench_graph(speed_kmh: float = 30.0, n_passes: int = 8) -> dict[str, Any]:
+    """``n_passes`` passes end to end through every node process, unpaced: back-pressure holds the
+    sim to what the graph takes, so the pace reached is the highest lossless one (zero loss checked);
+    CPU per node."""
     import tempfile
 
     try:
@@ -219,8 +221,8 @@ def bench_graph(speed_kmh: float = 30.0) -> dict[str, Any]:
     tmp = Path(tempfile.mkdtemp(prefix="scourwatch-bench-"))
     scenario = tmp / "one_pass.yaml"
     scenario.write_text(
-        f"seed: 5\nfree_vibration_s: 32\nsnr: 10\nbaseline_passes: 2\n"
-        f"passes:\n  - {{speed_kmh: {speed_kmh}, road_class: A}}\n"
+        "seed: 5\nfree_vibration_s: 32\nsnr: 10\nbaseline_passes: 2\npasses:\n"
+        + "".join(f"  - {{speed_kmh: {speed_kmh}, road_class: A, seed: {5 + k}}}\n" for k in range(n_passes))
     )
     params = tmp / "params.yaml"
     params.write_text("scour_sim:\n  ros__parameters:\n    realtime_factor: 0.0\n")
@@ -229,10 +231,12 @@ def bench_graph(speed_kmh: float = 30.0) -> dict[str, Any]:
     )
     if result.failed or result.first_block_wall is None or result.last_window_wall is None:
         return {"available": True, "failed": result.failed, "logs": str(tmp / "logs")}
-    p = Pass(
-        PassSpec(speed_kmh=speed_kmh, road_class="A", seed=5), sim=SimulationConfig(free_vibration_s=33.0)
+    simulated = (
+        n_passes
+        * Pass(
+            PassSpec(speed_kmh=speed_kmh, road_class="A", seed=5), sim=SimulationConfig(free_vibration_s=33.0)
+        ).duration_s
     )
-    simulated = p.duration_s
     wall = result.last_window_wall - result.first_block_wall
     stats = result.stats
     raw = [f"/bridge/raw/{s}" for s in SENSOR_NAMES]
@@ -243,7 +247,9 @@ def bench_graph(speed_kmh: float = 30.0) -> dict[str, Any]:
         "available": True,
         "simulated_s": simulated,
         "wall_s": wall,
+        "passes": n_passes,
         "realtime_factor": simulated / wall,
+        "highest_lossless_pace_x": simulated / wall if published == received == sensor_received else None,
         "blocks_published": published,
         "blocks_lost": (published - received) + (published - sensor_received),
         "cpu_s_per_node": result.cpu_s,
@@ -280,6 +286,7 @@ def main() -> int:
         "graph": graph,
         "graph_realtime_factor": graph.get("realtime_factor"),
         "graph_blocks_lost": graph.get("blocks_lost"),
+        "graph_highest_lossless_pace_x": graph.get("highest_lossless_pace_x"),
         "machine": machine(),
     }
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
@@ -309,7 +316,8 @@ def main() -> int:
     if graph.get("realtime_factor"):
         cpu = ", ".join(f"{k} {v:.1f} s" for k, v in graph["cpu_s_per_node"].items())  # type: ignore[union-attr]
         print(
-            f"graph, one 30 km/h pass through every node: {graph['simulated_s']:.1f} s simulated in "
+            f"graph, {graph['passes']} unpaced 30 km/h passes through every node (back-pressure: the highest "
+            f"lossless pace): {graph['simulated_s']:.1f} s simulated in "
             f"{graph['wall_s']:.2f} s = {graph['realtime_factor']:.0f}× real time, "
             f"{graph['blocks_lost']} of {graph['blocks_published']} blocks lost; CPU: {cpu}"
         )

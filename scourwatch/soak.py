@@ -66,8 +66,8 @@ def soak_scenario(
         for _ in range(passes)
     ]
     if scour is not None:
-        for p in plan[scour["from_pass"] :]:
-            p["scour"] = {scour["support"]: scour["depth_m"]}
+        for entry in plan[scour["from_pass"] :]:
+            entry["scour"] = {scour["support"]: scour["depth_m"]}
     faults: list[dict[str, Any]] = []
     crashed: set[str] = set()
     kinds = [k for k in KINDS if k != "crash"]
@@ -285,23 +285,23 @@ def soak_sweep(
 
 def write_sweep_summary(reports: list[SoakReport], out: Path) -> None:
     """Per seed: faults by kind, restarts, windows not used, false alarms, location, bag complete."""
-    rows = []
-    for r in reports:
-        kinds: dict[str, int] = {}
-        for f in r.faults:
-            kinds[f["kind"]] = kinds.get(f["kind"], 0) + 1
-        false_alarms = [p for p in r.problems if p.startswith(("false alarm", "wrong support"))]
+    rows: list[dict[str, Any]] = []
+    for rep in reports:
+        by_kind: dict[str, int] = {}
+        for fault in rep.faults:
+            by_kind[fault["kind"]] = by_kind.get(fault["kind"], 0) + 1
+        false_alarms = [p for p in rep.problems if p.startswith(("false alarm", "wrong support"))]
         rows.append({
-            "seed": r.seed,
-            "faults": kinds,
-            "restarts": len(r.restarts),
-            "windows_not_used": len(r.windows_not_used),
+            "seed": rep.seed,
+            "faults": by_kind,
+            "restarts": len(rep.restarts),
+            "windows_not_used": len(rep.windows_not_used),
             "false_alarms": len(false_alarms),
-            "scour": r.scour,
-            "located": None if r.scour is None else not any("not located" in p for p in r.problems),
-            "bag_complete": r.bag_complete,
-            "problems": r.problems,
-            "wall_s": round(r.wall_s, 1),
+            "scour": rep.scour,
+            "located": None if rep.scour is None else not any("not located" in p for p in rep.problems),
+            "bag_complete": rep.bag_complete,
+            "problems": rep.problems,
+            "wall_s": round(rep.wall_s, 1),
         })  # fmt: skip
     (out / "summary.json").write_text(json.dumps(rows, indent=1))
     scoured = [row for row in rows if row["scour"] is not None]

@@ -59,9 +59,7 @@ class Replayer(ScourNode):
         self.create_subscription(
             contract.message_type(contract.FLOW.type),
             contract.FLOW.name,
-            lambda msg: [
-                self.gate.report(n, life, taken, self.published) for n, life, taken in read_report(msg)
-            ],
+            self._on_flow,
             qos_profile(contract.FLOW.qos),
         )
         self.pubs: dict[str, Any] = {}
@@ -70,6 +68,10 @@ class Replayer(ScourNode):
                 self.pubs[t.name] = self.create_publisher(
                     contract.message_type(t.type), t.name, _profile(qos.get(t.name))
                 )
+
+    def _on_flow(self, msg: Any) -> None:
+        for node, life, taken in read_report(msg):
+            self.gate.report(node, life, taken, self.published)
 
     def run(self) -> int:
         t0 = time.monotonic()

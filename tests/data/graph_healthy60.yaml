@@ -1,0 +1,66 @@
+# Issue 18: sixty healthy passes (a seeded random mix of speeds and roads A/B) for the load test.
+seed: 60
+free_vibration_s: 32
+snr: 10
+baseline_passes: 3
+passes:
+  - {speed_kmh: 70, road_class: B}
+  - {speed_kmh: 50, road_class: B}
+  - {speed_kmh: 60, road_class: B}
+  - {speed_kmh: 100, road_class: B}
+  - {speed_kmh: 30, road_class: A}
+  - {speed_kmh: 50, road_class: A}
+  - {speed_kmh: 90, road_class: A}
+  - {speed_kmh: 60, road_class: A}
+  - {speed_kmh: 90, road_class: A}
+  - {speed_kmh: 50, road_class: B}
+  - {speed_kmh: 50, road_class: A}
+  - {speed_kmh: 40, road_class: B}
+  - {speed_kmh: 50, road_class: A}
+  - {speed_kmh: 60, road_class: B}
+  - {speed_kmh: 60, road_class: B}
+  - {speed_kmh: 40, road_class: A}
+  - {speed_kmh: 50, road_class: B}
+  - {speed_kmh: 60, road_class: A}
+  - {speed_kmh: 40, road_class: B}
+  - {speed_kmh: 100, road_class: B}
+  - {speed_kmh: 90, road_class: A}
+  - {speed_kmh: 40, road_class: A}
+  - {speed_kmh: 30, road_class: A}
+  - {speed_kmh: 40, road_class: A}
+  - {speed_kmh: 90, road_class: B}
+  - {speed_kmh: 90, road_class: B}
+  - {speed_kmh: 50, road_class: B}
+  - {speed_kmh: 80, road_class: B}
+  - {speed_kmh: 40, road_class: B}
+  - {speed_kmh: 30, road_class: B}
+  - {speed_kmh: 70, road_class: A}
+  - {speed_kmh: 40, road_class: A}
+  - {speed_kmh: 90, road_class: A}
+  - {speed_kmh: 90, road_class: A}
+  - {speed_kmh: 100, road_class: A}
+  - {speed_kmh: 90, road_class: A}
+  - {speed_kmh: 30, road_class: A}
+  - {speed_kmh: 40, road_class: A}
+  - {speed_kmh: 80, road_class: B}
+  - {speed_kmh: 100, road_class: A}
+  - {speed_kmh: 60, road_class: A}
+  - {speed_kmh: 100, road_class: B}
+  - {speed_kmh: 60, road_class: A}
+  - {speed_kmh: 80, road_class: B}
+  - {speed_kmh: 100, road_class: B}
+  - {speed_kmh: 40, road_class: A}
+  - {speed_kmh: 70, road_class: B}
+  - {speed_kmh: 60, road_class: A}
+  - {speed_kmh: 80, road_class: B}
+  - {speed_kmh: 30, road_class: A}
+  - {speed_kmh: 90, road_class: B}
+  - {speed_kmh: 60, road_class: B}
+  - {speed_kmh: 60, road_class: A}
+  - {speed_kmh: 40, road_class: A}
+  - {speed_kmh: 60, road_class: A}
+  - {speed_kmh: 30, road_class: B}
+  - {speed_kmh: 40, road_class: A}
+  - {speed_kmh: 60, road_class: B}
+  - {speed_kmh: 60, road_class: B}
+  - {speed_kmh: 90, road_class: B}
