@@ -24,13 +24,18 @@ FLOW_EVERY = 25
 """A consumer reports after taking this many blocks (and on its status timer)."""
 
 
+_SOURCE: dict[str, str] = {
+    name: contract.raw(s).name
+    for s in contract.SENSORS
+    for name in (contract.raw(s).name, contract.sensor(s).name)
+}
+
+
 def source_topic(topic: str) -> str | None:
     """The producer's block stream a consumed topic follows: raw and noisy blocks of one sensor
-    come 1:1 from the sim's raw stream (a sensor's injected gap or duplicate moves it by a block)."""
-    for s in contract.SENSORS:
-        if topic in (contract.raw(s).name, contract.sensor(s).name):
-            return contract.raw(s).name
-    return None
+    come 1:1 from the sim's raw stream (a sensor's injected gap or duplicate moves it by a block).
+    A table built once: the producer asks for every block it publishes."""
+    return _SOURCE.get(topic)
 
 
 @dataclass
