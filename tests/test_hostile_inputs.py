@@ -120,8 +120,8 @@ def test_sensor_buffer_and_departure_detector_survive_any_block_stream(blocks, s
             pass
         try:
             det.feed(np.nan_to_num(x), max(first, 0))
-        except ValueError as exc:  # a gap or overlap is named, not silently absorbed
-            assert "gap or overlap" in str(exc)
+        except ValueError as exc:  # a gap, overlap, stuck or clipped stretch is named, never absorbed
+            assert any(kind in str(exc) for kind in ("gap or overlap", "stuck channel", "clipped at"))
     try:
         w = buf.window(start, n)
         assert np.all(np.isfinite(w))
