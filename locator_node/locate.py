@@ -20,8 +20,9 @@ import numpy as np
 import scipy.stats
 from numpy.typing import NDArray
 
+from bridge_model.names import SUPPORT_TITLES, SUPPORTS
 from locator_node.baseline import Baseline, Score, threshold
-from locator_node.depth import Observation, ShiftModel, invert
+from locator_node.depth import LOCAL_MODE, Observation, ShiftModel, invert
 from locator_node.identify import ModalEstimate, fft_peak, free_decay_mode
 from msgs_schema.records import location_of
 
@@ -56,6 +57,8 @@ PLAN: tuple[TrackedMode, ...] = (
     TrackedMode("M6", "S4", "pier", band=(0.7, 1.02), **_LOCAL),  # type: ignore[arg-type]
 )
 DECISION_MODES = ("M1", "M4", "M5", "M6")
+SUPPORT_OF = {mode: support for support, mode in LOCAL_MODE.items()}
+"""The support each local mode reveals."""
 """One observation per mode enters the alarm and the inversion (M1: the sharpest sensor's)."""
 
 
@@ -83,7 +86,7 @@ class LocatorConfig:
     """Modes whose drop raises the alarm. M1 rings for the whole window (scatter ≈ 0.01 %) and any
     0.5 m of scour moves it ≥ 0.25 %; the local modes' scores have heavy tails (a weakly excited
     local mode merges with its neighbour: 5 false alarms in 62 healthy passes when they could
-    alarm on their own), so they locate but do not alarm unless no M1 is left."""
+    alarm on their own), so they locate but never alarm: without M1 a window is not decided."""
 
     def __post_init__(self) -> None:
         if self.baseline_passes < 2:
@@ -122,6 +125,9 @@ class WindowResult:
     fit_chi2: float = math.nan
     """The inversion's goodness of fit (χ² of the best scour state, continuous depths)."""
     fit_dof: int = 0
+    set_aside: str = ""
+    """A local mode left out of the location because no scour state explains it with the others
+    (mode@sensor and its shift), '' if none."""
 
     @property
     def location(self) -> str:
@@ -254,34 +260,67 @@ class Locator:
         penalty = self.threshold_z(dof, len(DECISION_MODES)) ** 2
         self._alarm_run = self._alarm_run + 1 if result.alarm else 0
         if self._alarm_run >= self.config.persist:
-            observed = {
-                m: Observation(
-                    sc.shift_percent,
-                    math.hypot(sc.sigma_percent, self.config.local_floor_percent if m != "M1" else 0.0),
-                )
-                for m, (_, sc) in obs.items()
-            }
-            inv = invert(self.shift_model, observed, self.config.model_error, penalty=penalty)
-            result.fit_chi2, result.fit_dof = inv.chi2_fit, len(observed) - len(inv.supports)
-            if inv.chi2_fit > self.consistency_limit(result.fit_dof):
-                # Shifts that no scour state explains: a local mode misread (a wrong pole) or no
-                # scour at all. Not an alert; the suspect is the local mode without which the rest
-                # fit best (named on /diagnostics), and the next window decides afresh.
-                suspect = self._suspect(observed, penalty)
-                who = (
-                    f"{suspect}@{obs[suspect][0]} {obs[suspect][1].shift_percent:+.2f} %"
-                    if suspect
-                    else "none"
-                )
+            self._locate(result, obs, penalty)
+        return result
+
+    def _locate(self, result: WindowResult, obs: dict[str, tuple[str, Score]], penalty: float) -> None:
+        """Which supports, how deep (into ``result``), or why not (``result.undecided``)."""
+        observed = {
+            m: Observation(
+                sc.shift_percent,
+                math.hypot(sc.sigma_percent, self.config.local_floor_percent if m != "M1" else 0.0),
+            )
+            for m, (_, sc) in obs.items()
+        }
+
+        def named(mode: str) -> str:
+            return f"{mode}@{obs[mode][0]} {obs[mode][1].shift_percent:+.2f} %"
+
+        inv = invert(self.shift_model, observed, self.config.model_error, penalty=penalty)
+        result.fit_chi2, result.fit_dof = inv.chi2_fit, len(observed) - len(inv.supports)
+        if inv.chi2_fit > self.consistency_limit(result.fit_dof):
+            # Shifts that no scour state explains: a local mode misread (a wrong pole, or a
+            # neighbour that scour moved into its band: M5 below M4 for deep RHS scour) or no
+            # scour at all. The suspect is the local mode without which the rest fit best; if the
+            # rest then fit a state that leaves the suspect's own support unscoured, the alarm
+            # stands on them and the suspect is set aside (a support whose own mode contradicts
+            # the rest is never named).
+            suspect = self._suspect(observed, penalty)
+            rest = {m: o for m, o in observed.items() if m != suspect}
+            retry = None
+            if suspect is not None:
+                retry = invert(self.shift_model, rest, self.config.model_error, penalty=penalty)
+            retry_dof = len(rest) - len(retry.supports) if retry else 0
+            if (
+                suspect is None
+                or retry is None
+                or retry.chi2_fit > self.consistency_limit(retry_dof)
+                or SUPPORT_OF[suspect] in retry.supports
+            ):
                 result.undecided = (
-                    f"alarm not raised: no scour state explains the shifts (fit χ² {inv.chi2_fit:.1f} > "
-                    f"{self.consistency_limit(result.fit_dof):.1f} at {result.fit_dof} dof); suspect {who}: "
-                    "an identification problem, not scour"
+                    f"alarm not raised: no scour state explains the shifts (fit χ² {inv.chi2_fit:.1f}"
+                    f" > {self.consistency_limit(result.fit_dof):.1f} at {result.fit_dof} dof);"
+                    f" suspect {named(suspect) if suspect else 'none'}: an identification problem, not scour"
                 )
                 self._alarm_run = 0
-                return result
-            result.supports = inv.supports
-            result.depths_m = {s: inv.depths_m[s] for s in inv.supports}
-            result.depth_sigma_m = {s: inv.sigma_m[s] for s in inv.supports}
-            result.confidence = inv.confidence
-        return result
+                return
+            result.set_aside = named(suspect)
+            inv, observed = retry, rest
+            result.fit_chi2, result.fit_dof = retry.chi2_fit, retry_dof
+        blind = [s for s in SUPPORTS if LOCAL_MODE[s] not in observed]
+        if len(blind) > 1 and set(inv.supports) & set(blind):
+            # A support whose own local mode was not seen is named only by elimination (every
+            # other support seen): M1 alone cannot tell 3 m at an abutment from 1 m at the pier.
+            m1 = f"M1 {result.shifts_percent['M1']:+.2f} %" if "M1" in result.shifts_percent else "M1"
+            unseen = ", ".join(
+                f"{LOCAL_MODE[s]} {'set aside' if LOCAL_MODE[s] in obs else 'not identified'}" for s in blind
+            )
+            result.undecided = (
+                f"scour alarm ({m1}) but location undetermined: {unseen}, so"
+                f" {' or '.join(SUPPORT_TITLES[s] for s in blind)} cannot be told apart"
+            )
+            return
+        result.supports = inv.supports
+        result.depths_m = {s: inv.depths_m[s] for s in inv.supports}
+        result.depth_sigma_m = {s: inv.sigma_m[s] for s in inv.supports}
+        result.confidence = inv.confidence

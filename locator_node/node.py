@@ -283,6 +283,9 @@ class LocatorNode(ScourNode):
             reasons.append(result.undecided)
             self.undecided += 1
             self._note(f"pass {pass_id}: {result.undecided}")
+        if result.set_aside:
+            reasons.append(f"{result.set_aside} set aside: no scour state explains it with the other modes")
+            self._note(f"pass {pass_id}: {reasons[-1]}")
         msg.reason = "; ".join(reasons)
         for e in result.estimates:
             m = self._ModalEstimate()
@@ -312,7 +315,9 @@ class LocatorNode(ScourNode):
             self.alerts += 1
             self.get_logger().warning(alert.text())
         else:
-            state = "learning baseline" if result.learning else "no scour"
+            state = "no scour"
+            if result.learning or result.undecided:
+                state = "learning baseline" if result.learning else "not decided"
             self.get_logger().info(f"pass {pass_id}: {state}")
 
     def _publish_bad(self, pass_id: int, st: PassState, start: int, n: int, reason: str) -> None:

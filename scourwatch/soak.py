@@ -45,20 +45,32 @@ def scour_event(passes: int, seed: int) -> dict[str, Any]:
     }
 
 
+HEALTHY_BASELINE_PASSES = 3
+"""Clean passes a healthy soak's locator learns from (the default scenario's)."""
+SCOUR_BASELINE_PASSES = 6
+"""Clean passes a scour soak's locator learns from. 0.5 m of scour moves M1 by ≈ 0.26 %, 6–30 σ of
+one window; with 3 baseline windows M1's t threshold at the 0.1 % false-alarm rate is 22 σ (2 dof),
+with 6 it is 5.9 σ (5 dof): a 3-pass baseline cannot promise 0.5 m within two passes (issue 18)."""
+
+
 def soak_scenario(
     passes: int = 20,
     seed: int = 0,
-    baseline: int = 3,
+    baseline: int | None = None,
     max_crashes: int = 2,
     scour: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
     """The soak's scenario document: passes and faults drawn from ``seed``; with ``scour``
-    (``scour_event``), that support scoured from its pass on (the draws are the same either way)."""
+    (``scour_event``), that support scoured from its pass on. ``baseline`` defaults to
+    HEALTHY_BASELINE_PASSES, or SCOUR_BASELINE_PASSES with scour."""
+    if baseline is None:
+        baseline = HEALTHY_BASELINE_PASSES if scour is None else SCOUR_BASELINE_PASSES
     if passes <= baseline or baseline < 2:
         raise ValueError(f"passes = {passes}, baseline = {baseline}: need passes > baseline ≥ 2")
     if scour is not None and not baseline < scour["from_pass"] < passes:
         raise ValueError(
-            f"scour from pass {scour['from_pass']}: must come after the baseline, within the soak"
+            f"scour from pass {scour['from_pass']}: must come after the {baseline}-pass baseline, within"
+            f" the soak (a scour soak needs ≥ {2 * baseline + 2} passes)"
         )
     rng = np.random.default_rng(seed)
     plan: list[dict[str, Any]] = [

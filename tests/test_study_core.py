@@ -245,3 +245,41 @@ def test_consistent_shifts_still_alarm_and_locate_without_s2():
     assert res.supports == ["rhs"] and res.undecided == ""
     assert res.depths_m["rhs"] == pytest.approx(1.0, abs=0.25)
     assert res.fit_chi2 <= loc.consistency_limit(res.fit_dof)
+
+
+def test_a_local_mode_that_a_moved_neighbour_spoils_is_set_aside_and_the_rest_locate():
+    """Issue 18 (scour soak seed 14): 1.5 m at the RHS abutment drops M5 by ≈ 5.7 %, below M4, and
+    S1's M4 band caught it (M4 read −2 % for a predicted −0.7 %). No state fits all four, but
+    without M4 the rest fit RHS scour, which leaves M4's support unscoured: located, M4 set aside."""
+    from locator_node.depth import ShiftModel
+
+    pred = ShiftModel().shifts((0.0, 0.0, 1.5))
+    loc, ref = _taught_locator(SIGMA)
+    shifts = {("M1", s): pred["M1"] for s in ("S1", "S2", "S3", "S4")}
+    shifts |= {("M4", "S1"): -2.5, ("M5", "S3"): pred["M5"], ("M6", "S4"): pred["M6"]}
+    res = _window(loc, ref, shifts, SIGMA)
+    assert res.supports == ["rhs"] and res.undecided == ""
+    assert res.set_aside.startswith("M4@S1 -2.")
+    assert res.depths_m["rhs"] == pytest.approx(1.5, abs=0.25)
+    # The same spoilt M4 with no M5 to name the RHS abutment: the alarm stands, the place does not.
+    res = _window(loc, ref, shifts, SIGMA, missing=(("M5", "S3"),))
+    assert res.alarm and res.supports == []
+    assert "location undetermined: M4 set aside, M5 not identified" in res.undecided
+
+
+def test_a_support_whose_own_local_mode_is_unseen_is_named_only_by_elimination():
+    """Issue 18 (scour soak seed 13): 1 m of pier scour, M4 (S1 clipped) and M6 (S4 offline) not
+    identified: M1 −2.4 % fits 3 m at the LHS abutment as well as 1 m at the pier, and the alert
+    named the LHS abutment. Now the location is undetermined; with M4 seen (unshifted) only the
+    pier is left, and it is named."""
+    from locator_node.depth import ShiftModel
+
+    pred = ShiftModel().shifts((0.0, 1.0, 0.0))
+    loc, ref = _taught_locator(SIGMA)
+    shifts = {(m, s): pred[m] for m, s in (("M1", "S1"), ("M1", "S2"), ("M1", "S3"), ("M4", "S1"),
+                                            ("M5", "S3"), ("M6", "S4"))}  # fmt: skip
+    res = _window(loc, ref, shifts, SIGMA, missing=("S4", ("M4", "S1")))
+    assert res.alarm and res.supports == []
+    assert "location undetermined: M4 not identified, M6 not identified" in res.undecided
+    res = _window(loc, ref, shifts, SIGMA, missing=("S4",))
+    assert res.supports == ["pier"] and res.depths_m["pier"] == pytest.approx(1.0, abs=0.25)
