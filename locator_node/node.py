@@ -404,7 +404,7 @@ class LocatorNode(ScourNode):
 
 
 def main(args: Any = None) -> int:
-    return spin_node(LocatorNode, args)
+    return spin_node(LocatorNode, None if args is None else [sys.argv[0], *args], kind="scour_locator")
 
 
 if __name__ == "__main__":

@@ -29,6 +29,8 @@ class Param:
     low: float | None = None
     high: float | None = None
     choices: tuple[str, ...] = ()
+    required: bool = False
+    """The node cannot start without it (its default is only a placeholder)."""
 
     def check(self, field: str, value: Any) -> Any:
         """``value`` converted to the default's type, or ParamError naming ``field``."""
@@ -36,7 +38,8 @@ class Param:
         if kind is float and isinstance(value, int) and not isinstance(value, bool):
             value = float(value)
         if isinstance(value, bool) != (kind is bool) or not isinstance(value, kind):
-            raise ParamError(f"{field} = {value!r}: must be {kind.__name__}")
+            what = {bool: "true or false", int: "an integer", float: "a number", str: "a string"}
+            raise ParamError(f"{field} = {value!r}: must be {what.get(kind, kind.__name__)}")
         if isinstance(value, float) and not math.isfinite(value):
             raise ParamError(f"{field} = {value}: must be finite")
         if self.low is not None and value < self.low:
@@ -48,14 +51,14 @@ class Param:
         return value
 
 
-_COMMON = {
+COMMON = {
     "stats_file": Param("", "write per-topic message counts here at exit"),
     "use_sim_time": Param(False, "ROS time from /clock"),
 }
 
 NODES: dict[str, dict[str, Param]] = {
     "scour_sim": {
-        "scenario_file": Param("", "scenario YAML (see scenarios/default.yaml)"),
+        "scenario_file": Param("", "scenario YAML (see scenarios/default.yaml)", required=True),
         "bridge_config": Param("", "bridge model YAML; empty = SPEC defaults"),
         "block_size": Param(250, "samples per published block", 1, 100_000),
         "realtime_factor": Param(40.0, "publish at most this × real time (0 = no limit)", 0.0),
@@ -72,7 +75,12 @@ NODES: dict[str, dict[str, Param]] = {
     "scour_sensor": {
         "sensor_id": Param("S1", "S1..S4", choices=SENSOR_NAMES),
         "snr": Param(10.0, "power SNR against the reference pass (sensor_nodes.noise)", 1e-6, 1e12),
-        "seed": Param(0, "seed of this sensor's noise", 0),
+        "seed": Param(
+            -1,
+            "seed of this sensor's noise (-1: the sensor's index 0–3; `scourwatch run` gives"
+            " 100 × the scenario's seed + the index)",
+            -1,
+        ),
         "reference_power": Param(
             0.0, "signal power the SNR is against, m²/s⁴ (0: the default bridge's at 1 kHz)", 0.0
         ),
@@ -98,7 +106,7 @@ NODES: dict[str, dict[str, Param]] = {
         "stuck_samples": Param(50, "this many identical samples in a row = a stuck channel", 3),
     },
     "scour_record": {
-        "bag": Param("", "bag folder to create (must not exist or be empty)"),
+        "bag": Param("", "bag folder to create (must not exist or be empty)", required=True),
         "discovery_period_s": Param(0.2, "how often to look for new topics, s", 0.01, 60.0),
         "chunk_size": Param(256 * 1024, "MCAP chunk size, bytes", 1024, 1 << 30),
     },
@@ -122,7 +130,8 @@ def declare(node: Any, kind: str) -> dict[str, Any]:
 
     values = {}
     for name, spec in NODES[kind].items():
-        node.declare_parameter(name, spec.default, ParameterDescriptor(description=spec.doc))
+        # Dynamic typing: rcl would refuse ``snr: 10`` for a double; the table's check coerces it.
+        node.declare_parameter(name, spec.default, ParameterDescriptor(description=spec.doc, dynamic_typing=True))
         values[name] = spec.check(f"{node.get_name()}.{name}", node.get_parameter(name).value)
     return values
 
@@ -149,14 +158,14 @@ def validate_params(data: Any, where: str = "params") -> None:
             field = f"{node_name}.{key}"
             if kind == "*":
                 specs = [NODES[k][key] for k in NODES if key in NODES[k]] + (
-                    [_COMMON[key]] if key in _COMMON else []
+                    [COMMON[key]] if key in COMMON else []
                 )
                 if not specs:
                     raise ParamError(f"{where}: {field}: unknown parameter for every node")
                 for spec in specs:
                     spec.check(f"{where}: {field}", value)
                 continue
-            found = NODES[kind].get(key) or _COMMON.get(key)
+            found = NODES[kind].get(key) or COMMON.get(key)
             if found is None:
                 known = ", ".join(sorted(NODES[kind]))
                 raise ParamError(f"{where}: {field}: unknown parameter (known: {known})")

@@ -62,8 +62,31 @@ def _interrupt(signum: int, frame: Any) -> None:
     raise KeyboardInterrupt
 
 
-def spin_node(make_node: Callable[[], Any], args: Sequence[str] | None = None, spin: bool = True) -> int:
-    """Init rclpy, build the node, spin until SIGINT or shutdown, tear down without a traceback."""
+def spin_node(
+    make_node: Callable[[], Any],
+    args: Sequence[str] | None = None,
+    spin: bool = True,
+    kind: str | None = None,
+) -> int:
+    """Init rclpy, build the node, spin until SIGINT or shutdown, tear down without a traceback.
+
+    ``args``: the full argv (program first; default sys.argv). With ``kind`` (a node of the
+    parameter table) the command line is checked first: ``--help`` prints the node's parameters
+    and exits 0, a bad parameter or params file is one line and exit 2 (``node_args``)."""
+    argv = list(sys.argv if args is None else args)
+    if kind is not None:
+        from msgs_schema.params import ParamError
+        from scour_ros.node_args import PROGRAMS, ArgsError, check, help_text
+
+        try:
+            parsed, rest = check(kind, argv[1:])
+        except (ArgsError, ParamError) as exc:
+            print(f"{PROGRAMS[kind]}: error: {exc}", file=sys.stderr)
+            return 2
+        if parsed.help:
+            print(help_text(kind))
+            return 0
+        argv = [argv[0] if argv else PROGRAMS[kind], *rest]
     os.environ.update(localhost_defaults())
     from threadpoolctl import threadpool_limits
 
@@ -75,9 +98,7 @@ def spin_node(make_node: Callable[[], Any], args: Sequence[str] | None = None, s
     # Our own SIGINT/SIGTERM handling: rclpy's would shut the context down at once, and a node
     # could then no longer wait for its last messages (the final diagnostics) to be acknowledged.
     # Python's KeyboardInterrupt lands at the next executor wake-up (every node has a ≤ 1 s timer).
-    rclpy.init(
-        args=list(args) if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO
-    )
+    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
     signal.signal(signal.SIGINT, _interrupt)
     signal.signal(signal.SIGTERM, _interrupt)
     node = None

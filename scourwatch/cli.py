@@ -151,7 +151,7 @@ def cmd_soak(args: argparse.Namespace) -> int:
     restarted, every published message in the bag; with --scour, the scour located in time."""
     from scourwatch.soak import parse_seeds, run_soak, scour_event, soak_scenario
 
-    _check_domain(args.domain_id)
+    _domain(args, 43)
     out = Path(args.out)
     if out.exists() and any(out.iterdir()):
         raise UsageError(f"--out {out}: exists and is not empty")
@@ -211,6 +211,23 @@ def _check_domain(domain_id: int) -> None:
         raise UsageError(f"--domain-id {domain_id}: must be 0–101")
 
 
+def _domain(args: argparse.Namespace, fallback: int) -> int:
+    """``--domain-id``, else ``ROS_DOMAIN_ID`` from the environment, else ``fallback``; checked."""
+    if args.domain_id is None:
+        raw = os.environ.get("ROS_DOMAIN_ID", "").strip()
+        if raw:
+            try:
+                args.domain_id = int(raw)
+            except ValueError:
+                raise UsageError(f"ROS_DOMAIN_ID={raw!r}: not an integer") from None
+            if not 0 <= args.domain_id <= 101:
+                raise UsageError(f"ROS_DOMAIN_ID={raw}: must be 0–101")
+        else:
+            args.domain_id = fallback
+    _check_domain(args.domain_id)
+    return int(args.domain_id)
+
+
 def _event_printer(command: str) -> Callable[[str], None]:
     def on_event(text: str) -> None:
         print(f"scourwatch {command}: {text}", file=sys.stderr, flush=True)
@@ -224,6 +241,9 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     scenario = Scenario.from_yaml(args.scenario)  # validated before anything starts
     options = _run_options(args)
+    if args.print_commands:
+        print(_by_hand(options))
+        return 0
     print(
         f"scourwatch run: {len(scenario.passes)} passes, baseline {scenario.baseline_passes}, "
         f"domain {args.domain_id}, logs in {args.log_dir}",
@@ -240,6 +260,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     if args.alerts_json:
         Path(args.alerts_json).write_text(json.dumps([a.to_json() for a in result.alerts], indent=1))
     bad = [p for p, w in sorted(result.windows.items()) if not w["ok"]]
+    if result.interrupted:
+        return _run_status(result, args.log_dir)
     print(
         f"done in {result.wall_s:.1f} s: {len(result.windows)}/{len(scenario.passes)} passes processed, "
         f"{len(result.alerts)} alert(s)"
@@ -248,6 +270,22 @@ def cmd_run(args: argparse.Namespace) -> int:
         + (f", lost to a restart: {result.lost_passes}" if result.lost_passes else "")
     )
     return _run_status(result, args.log_dir)
+
+
+def _by_hand(options: RunOptions) -> str:
+    """A shell script that starts the graph's nodes one by one, as ``scourwatch run`` would."""
+    from scour_ros.runtime import localhost_defaults
+    from scourwatch.launch import by_hand_commands
+
+    env = localhost_defaults({}, options.domain_id)
+    lines = [
+        "# The graph by hand: run each command in its own shell (or end it with &), the recorder",
+        "# and the sensors before the simulator. Same parameters and seeds as `scourwatch run`.",
+        *(f"export {k}={shlex.quote(v)}" for k, v in sorted(env.items())),
+    ]
+    for name, argv in by_hand_commands(options):
+        lines += [f"# {name}", shlex.join(argv)]
+    return "\n".join(lines)
 
 
 def _run_options(args: argparse.Namespace) -> RunOptions:
@@ -261,7 +299,7 @@ def _run_options(args: argparse.Namespace) -> RunOptions:
         raise UsageError(f"--params {params}: no such file")
     if params is not None:
         validate_params_file(params)  # before anything starts: no node dies of it, no partial bag
-    _check_domain(args.domain_id)
+    _domain(args, 42)
     if not 0 <= args.max_restarts <= 100:
         raise UsageError(f"--max-restarts {args.max_restarts}: must be 0–100")
     bag = Path(args.bag) if args.bag else None
@@ -424,8 +462,12 @@ def _add_run(sub: Any) -> None:
         help="restart a sensor or the locator that dies up to N times (back-off 0.5 s × 2^attempt)",
     )  # fmt: skip
     p.add_argument(
-        "--domain-id", type=int, default=42, help="ROS_DOMAIN_ID (default 42); DDS stays on localhost"
+        "--domain-id", type=int, help="DDS domain (default: $ROS_DOMAIN_ID, else 42); DDS stays on localhost"
     )
+    p.add_argument(
+        "--print-commands", action="store_true",
+        help="print the shell commands that start each node by hand (same seeds, same result) and exit",
+    )  # fmt: skip
     p.add_argument("--log-dir", default="out/logs", help="where each node's log goes (default out/logs)")
     p.add_argument("--stats-dir", help="nodes write their message counts here")
     p.add_argument("--timeout", type=float, help="give up after this many seconds")
@@ -445,7 +487,7 @@ def _add_soak(sub: Any) -> None:
     p.add_argument("--scour", action="store_true", help="scour appears half-way (support by seed, 0.5–2 m)")
     p.add_argument("--workers", type=int, default=1, help="soaks run at once in a sweep (default 1)")
     p.add_argument("--out", default="out/soak", help="scenario, logs, stats, bag and soak.json go here")
-    p.add_argument("--domain-id", type=int, default=43)
+    p.add_argument("--domain-id", type=int, help="DDS domain (default: $ROS_DOMAIN_ID, else 43)")
     p.set_defaults(func=cmd_soak)
 
 

@@ -102,6 +102,9 @@ class RunResult:
     """Monotonic time the last pass's modal estimates arrived."""
 
 
+_PROGRAMS = ("scour-sim", "scour-sensor", "scour-locator", "scour-record", "scour-replay")
+
+
 def _entry_point(name: str) -> list[str]:
     exe = Path(sys.executable).parent / name
     if exe.exists():
@@ -368,6 +371,21 @@ def build_nodes(options: RunOptions, scenario: Scenario) -> list[NodeProcess]:
         )
         for name, cmd in commands
     ]
+
+
+def by_hand_commands(options: RunOptions) -> list[tuple[str, list[str]]]:
+    """What ``build_nodes`` would start, as commands a person types (programs by name, from the
+    venv's PATH), consumers first: every producer waits for its readers anyway."""
+    from scourwatch.scenario import Scenario
+
+    processes = build_nodes(options, Scenario.from_yaml(options.scenario_path))
+    names = {str(Path(sys.executable).parent / p): p for p in _PROGRAMS}
+    out = []
+    for proc in processes:
+        argv = [names.get(a, a) for a in proc.cmd]
+        out.append((proc.name, argv))
+    producers = ("scour_sim", "scour_replay")
+    return [c for c in out if c[0] not in producers] + [c for c in out if c[0] in producers]
 
 
 def _reference_power(dt: float) -> dict[str, float]:

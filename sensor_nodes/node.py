@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from bridge_model.names import SENSOR_NAMES
 from msgs_schema import contract, params
 from msgs_schema.samples import sample_problem
 from scour_ros.node_base import ScourNode
@@ -35,7 +36,8 @@ class SensorNode(ScourNode):
         snr = v["snr"]
         power = v["reference_power"] or REFERENCE_POWER_M2S4[self.sensor_id]
         self.sigma = noise_sigma(snr, power)
-        self.noise = NoiseSource(self.sigma, v["seed"])
+        seed = v["seed"] if v["seed"] >= 0 else SENSOR_NAMES.index(self.sensor_id)
+        self.noise = NoiseSource(self.sigma, seed)
         self.faults = parse_faults(v["faults"])
         self.stuck_samples = v["stuck_samples"]
         self.plan: FaultPlan | None = None
@@ -184,7 +186,7 @@ class _Dead:
 
 
 def main(args: Any = None) -> int:
-    return spin_node(SensorNode, args)
+    return spin_node(SensorNode, None if args is None else [sys.argv[0], *args], kind="scour_sensor")
 
 
 if __name__ == "__main__":

@@ -149,7 +149,7 @@ def test_scenario_faults_round_trip():
     "doc, match",
     [
         ({"scour_locator": {"ros__parameters": {"persit": 2}}}, "scour_locator.persit: unknown parameter"),
-        ({"scour_locator": {"ros__parameters": {"persist": "two"}}}, "persist = 'two': must be int"),
+        ({"scour_locator": {"ros__parameters": {"persist": "two"}}}, "persist = 'two': must be an integer"),
         ({"scour_locator": {"ros__parameters": {"persist": 0}}}, "persist = 0: must be ≥ 1"),
         ({"scour_locator": {"ros__parameters": {"method": "ssi"}}}, "choose one of pencil, fft"),
         ({"scour_sensor_S2": {"ros__parameters": {"snr": -1.0}}}, "scour_sensor_S2.snr = -1.0"),

@@ -142,7 +142,7 @@ class Recorder(ScourNode):
 
 
 def main(args: Any = None) -> int:
-    return spin_node(Recorder, args)
+    return spin_node(Recorder, None if args is None else [sys.argv[0], *args], kind="scour_record")
 
 
 if __name__ == "__main__":
