@@ -131,7 +131,8 @@ def declare(node: Any, kind: str) -> dict[str, Any]:
     values = {}
     for name, spec in NODES[kind].items():
         # Dynamic typing: rcl would refuse ``snr: 10`` for a double; the table's check coerces it.
-        node.declare_parameter(name, spec.default, ParameterDescriptor(description=spec.doc, dynamic_typing=True))
+        descriptor = ParameterDescriptor(description=spec.doc, dynamic_typing=True)
+        node.declare_parameter(name, spec.default, descriptor)
         values[name] = spec.check(f"{node.get_name()}.{name}", node.get_parameter(name).value)
     return values
 

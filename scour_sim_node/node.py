@@ -175,7 +175,8 @@ class ScourSimNode(ScourNode):
 
 
 def main(args: Any = None) -> int:
-    return spin_node(ScourSimNode, None if args is None else [sys.argv[0], *args], spin=False, kind="scour_sim")
+    argv = None if args is None else [sys.argv[0], *args]
+    return spin_node(ScourSimNode, argv, spin=False, kind="scour_sim")
 
 
 if __name__ == "__main__":
