@@ -532,6 +532,80 @@ def _add_plot(sub: Any) -> None:
     p.set_defaults(func=cmd_plot)
 
 
+def cmd_echo(args: argparse.Namespace) -> int:
+    """Print a contract topic's messages as YAML (its QoS: a late subscriber gets latched alerts)."""
+    from scourwatch.echo import contract_topic, echo
+
+    try:
+        contract_topic(args.topic)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    if args.count is not None and args.count < 1:
+        raise UsageError(f"--count {args.count}: must be ≥ 1")
+    if args.timeout is not None and not args.timeout > 0:
+        raise UsageError(f"--timeout {args.timeout}: must be > 0")
+    got = echo(
+        args.topic, _domain(args, 42), args.count, args.timeout, arrays=not args.no_arr,
+        out=lambda text: print(text, flush=True),
+    )  # fmt: skip
+    if args.count is not None and got < args.count:
+        print(
+            f"scourwatch echo: {got}/{args.count} message(s) on {args.topic} before the timeout",
+            file=sys.stderr,
+        )
+        return 1
+    return 0
+
+
+def cmd_topics(args: argparse.Namespace) -> int:
+    """Topics on the domain: types, publishers, subscribers, rates heard (like ros2 topic list -v)."""
+    from scourwatch.echo import topics
+
+    if not args.listen > 0:
+        raise UsageError(f"--listen {args.listen}: must be > 0")
+    found = topics(_domain(args, 42), args.listen)
+    if not found:
+        print(f"no topics heard on domain {args.domain_id} in {args.listen:g} s", file=sys.stderr)
+        return 1
+    width = max(len(t.name) for t in found)
+    for t in found:
+        rate = "" if t.rate_hz != t.rate_hz else f"{t.rate_hz:8.1f} Hz"
+        print(f"{t.name:<{width}}  {', '.join(t.types):<40} {t.publishers} pub {t.subscribers} sub {rate}")
+    return 0
+
+
+def cmd_env(args: argparse.Namespace) -> int:
+    """The exports that keep a user's own rclpy process on this host, as the graph's nodes are."""
+    from scour_ros.runtime import localhost_defaults
+
+    env = localhost_defaults({}, _domain(args, 42))
+    print('# eval "$(scourwatch env)": your own rclpy process then stays on loopback, on this domain')
+    for k, v in sorted(env.items()):
+        print(f"export {k}={shlex.quote(v)}")
+    return 0
+
+
+def _add_ros_tools(sub: Any) -> None:
+    p = sub.add_parser(
+        "echo", help="print a topic's messages as YAML (the contract's QoS), like ros2 topic echo"
+    )
+    p.add_argument("topic", help="a topic of the contract, e.g. /scour/alerts")
+    p.add_argument(
+        "--count", type=int, metavar="N", help="exit after N messages (exit 1 if fewer by --timeout)"
+    )
+    p.add_argument("--timeout", type=float, metavar="S", help="give up after S seconds")
+    p.add_argument("--no-arr", action="store_true", help="print arrays as their length (sample blocks)")
+    p.add_argument("--domain-id", type=int, help="DDS domain (default: $ROS_DOMAIN_ID, else 42)")
+    p.set_defaults(func=cmd_echo)
+    p = sub.add_parser("topics", help="topics on the domain: types, publishers, subscribers, rates")
+    p.add_argument("--listen", type=float, default=3.0, metavar="S", help="listen this long (default 3 s)")
+    p.add_argument("--domain-id", type=int, help="DDS domain (default: $ROS_DOMAIN_ID, else 42)")
+    p.set_defaults(func=cmd_topics)
+    p = sub.add_parser("env", help="the exports that keep your own rclpy process on loopback")
+    p.add_argument("--domain-id", type=int, help="DDS domain (default: $ROS_DOMAIN_ID, else 42)")
+    p.set_defaults(func=cmd_env)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="scourwatch", description="Locate bridge scour from vehicle-induced vibration.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -542,6 +616,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_bag(sub)
     _add_study(sub)
     _add_plot(sub)
+    _add_ros_tools(sub)
     return parser
 
 

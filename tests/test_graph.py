@@ -51,11 +51,11 @@ def when_logged(log: Path, text: str, action, timeout_s: float = 300.0) -> threa
 
 
 def run(
-    tmp_path: Path, scenario: str, *extra: str, timeout: float = 600
+    tmp_path: Path, scenario: str, *extra: str, timeout: float = 600, domain_id: str | None = None
 ) -> tuple[subprocess.CompletedProcess, list]:
     alerts = tmp_path / "alerts.json"
     cmd = [*SCOURWATCH, "run", "--scenario", str(DATA / scenario), "--alerts-json", str(alerts),
-           "--domain-id", domain(), "--log-dir", str(tmp_path / "logs"),
+           "--domain-id", domain_id or domain(), "--log-dir", str(tmp_path / "logs"),
            "--stats-dir", str(tmp_path / "stats"), *extra]  # fmt: skip
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env())
     data = json.loads(alerts.read_text()) if alerts.exists() else None
@@ -63,8 +63,32 @@ def run(
 
 
 def test_scenarios_a_to_d_are_located_and_healthy_passes_are_not(tmp_path):
-    r, alerts = run(tmp_path, "graph_all_cases.yaml")
+    """…and, issue 16, a user who joins after the first alert still gets it: `scourwatch echo`
+    and the README's example subscriber (examples/alert_subscriber.py), both started once the
+    locator has logged pass 4's alert, print it."""
+    d = domain()
+    late: dict[str, subprocess.Popen] = {}
+
+    def join_late() -> None:
+        e = {**env(), "ROS_DOMAIN_ID": d}
+        late["echo"] = subprocess.Popen(
+            [*SCOURWATCH, "echo", "/scour/alerts", "--count", "1", "--timeout", "120"],
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=e,
+        )  # fmt: skip
+        example = Path(__file__).parents[1] / "examples" / "alert_subscriber.py"
+        late["example"] = subprocess.Popen(
+            [sys.executable, str(example), "--count", "1"],
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=e,
+        )  # fmt: skip
+
+    when_logged(tmp_path / "logs" / "scour_locator.log", "ALERT pass 4", join_late)
+    r, alerts = run(tmp_path, "graph_all_cases.yaml", domain_id=d)
     assert r.returncode == 0, r.stdout + r.stderr
+    echo_out, echo_err = late["echo"].communicate(timeout=150)
+    assert late["echo"].returncode == 0, echo_err
+    assert "pass_id: 4\nlocation: 1\nsupports:\n- lhs\n" in echo_out and echo_out.rstrip().endswith("---")
+    ex_out, ex_err = late["example"].communicate(timeout=150)
+    assert ex_out.startswith("pass 4: scour at LHS abutment (lhs 5."), ex_out + ex_err
     by_pass = {a["pass"]: a for a in alerts}
     assert set(by_pass) == {4, 5, 6, 7}, by_pass
     assert by_pass[4]["location"] == "lhs" and by_pass[4]["supports"] == ["lhs"]
