@@ -2,10 +2,10 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 16000199099
+    nanoseconds: 35999379499
   starting_time:
-    nanoseconds_since_epoch: 1797181772875631798
-  message_count: 1802
+    nanoseconds_since_epoch: 1797426001018079996
+  message_count: 1907
   topics_with_message_count:
   - topic_metadata:
       name: /clock
@@ -101,9 +101,9 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       offered_qos_profiles:
       - history: keep_last
-        depth: 10
+        depth: 100
         reliability: reliable
-        durability: volatile
+        durability: transient_local
         deadline:
           sec: 0
           nsec: 0
@@ -116,7 +116,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
-    message_count: 56
+    message_count: 161
   - topic_metadata:
       name: /bridge/raw/S1
       type: scour_msgs/msg/AccelBlock
@@ -388,9 +388,9 @@ rosbag2_bagfile_information:
   files:
   - path: sample_0.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797181772875631798
+      nanoseconds_since_epoch: 1797426001018079996
     duration:
-      nanoseconds: 16000199099
-    message_count: 1802
+      nanoseconds: 35999379499
+    message_count: 1907
   custom_data: {}
   ros_distro: jazzy

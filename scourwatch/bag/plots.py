@@ -11,20 +11,7 @@ from typing import Any
 import numpy as np
 
 from bridge_model.names import SENSOR_NAMES
-from scourwatch.bag.rosbag2 import BagError, info
-
-
-def _decoded(bag: Path, topics: list[str]) -> list[tuple[str, Any]]:
-    from mcap.reader import make_reader
-    from mcap_ros2.decoder import DecoderFactory
-
-    out = []
-    for f in info(bag).files:
-        with open(f, "rb") as fh:
-            reader = make_reader(fh, decoder_factories=[DecoderFactory()])
-            for _, channel, _, msg in reader.iter_decoded_messages(topics=topics, log_time_order=True):
-                out.append((channel.topic, msg))
-    return out
+from scourwatch.bag.rosbag2 import BagError, decoded
 
 
 def plot_bag(bag: Path, out: Path) -> list[Path]:
@@ -44,7 +31,7 @@ def _read_passes(
     bag: Path, sensors: tuple[str, ...]
 ) -> tuple[Any, dict[int, float], dict[int, float], dict[int, Any]]:
     """Per (pass, sensor) the blocks by first index; per pass its rate, sample-0 time and modes message."""
-    msgs = _decoded(bag, [f"/bridge/sensor/{s}" for s in sensors] + ["/scour/modes"])
+    msgs = decoded(bag, [f"/bridge/sensor/{s}" for s in sensors] + ["/scour/modes"])
     blocks: dict[tuple[int, str], dict[int, np.ndarray]] = defaultdict(dict)
     fs: dict[int, float] = {}
     t0: dict[int, float] = {}

@@ -541,6 +541,24 @@ def iter_raw(
             raise BagError(f"{f}: unreadable ({exc}); run 'scourwatch bag check {folder}'") from None
 
 
+def decoded(folder: str | Path, topics: list[str]) -> list[tuple[str, Any]]:
+    """(topic, decoded message) of ``topics`` in log-time order (BagError if unreadable)."""
+    from mcap.exceptions import McapError
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    out = []
+    for f in mcap_files(Path(folder)):
+        try:
+            with open(f, "rb") as fh:
+                reader = make_reader(fh, decoder_factories=[DecoderFactory()])
+                for _, channel, _, msg in reader.iter_decoded_messages(topics=topics, log_time_order=True):
+                    out.append((channel.topic, msg))
+        except (McapError, struct.error, ValueError) as exc:
+            raise BagError(f"{f}: unreadable ({exc}); run 'scourwatch bag check {folder}'") from None
+    return out
+
+
 def export_csv(folder: str | Path, topic: str, out: str | Path) -> int:
     """Decode one topic to CSV: one row per sample for AccelBlock, one per message otherwise."""
     from mcap_ros2.decoder import DecoderFactory
