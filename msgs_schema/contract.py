@@ -46,29 +46,68 @@ class Topic:
     doc: str
     recorded: bool = True
     """False for control traffic the recorder leaves out (the flow reports)."""
+    rate: str = ""
+    """How often it is published, for people (the README's topic table)."""
+
+
+BLOCK_RATE = "one per block: 4 per sim second (1 kHz, 250 samples)"
 
 
 def raw(sensor: str) -> Topic:
-    return Topic(f"/bridge/raw/{sensor}", "scour_msgs/msg/AccelBlock", BLOCKS, "sim → sensor node, noiseless")
+    return Topic(
+        f"/bridge/raw/{sensor}",
+        "scour_msgs/msg/AccelBlock",
+        BLOCKS,
+        "sim → sensor node, noiseless",
+        rate=BLOCK_RATE,
+    )
 
 
 def sensor(sensor: str) -> Topic:
     return Topic(
-        f"/bridge/sensor/{sensor}", "scour_msgs/msg/AccelBlock", BLOCKS, "sensor node → locator, noisy"
+        f"/bridge/sensor/{sensor}",
+        "scour_msgs/msg/AccelBlock",
+        BLOCKS,
+        "sensor node → locator, noisy",
+        rate=BLOCK_RATE,
     )
 
 
 def departure(sensor: str) -> Topic:
     return Topic(
-        f"/bridge/sensor/{sensor}/departure", "scour_msgs/msg/Departure", LATCHED, "sensor node → locator"
+        f"/bridge/sensor/{sensor}/departure",
+        "scour_msgs/msg/Departure",
+        LATCHED,
+        "sensor node → locator",
+        rate="one per detected departure",
     )
 
 
-CLOCK_TOPIC = Topic("/clock", "rosgraph_msgs/msg/Clock", CLOCK, "sim → all")
-TRUTH = Topic("/bridge/truth/pass", "scour_msgs/msg/PassTruth", LATCHED, "sim → recorder and tests only")
-MODES = Topic("/scour/modes", "scour_msgs/msg/ModalEstimates", Qos("reliable", "volatile", 100), "locator")
-ALERTS = Topic("/scour/alerts", "scour_msgs/msg/ScourAlert", LATCHED, "locator → users")
-DIAGNOSTICS = Topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", LATCHED, "every node")
+CLOCK_TOPIC = Topic("/clock", "rosgraph_msgs/msg/Clock", CLOCK, "sim → all", rate="one per block")
+TRUTH = Topic(
+    "/bridge/truth/pass",
+    "scour_msgs/msg/PassTruth",
+    LATCHED,
+    "sim → recorder and tests only",
+    rate="one per pass",
+)
+MODES = Topic(
+    "/scour/modes",
+    "scour_msgs/msg/ModalEstimates",
+    Qos("reliable", "volatile", 100),
+    "locator → users",
+    rate="one per pass (its window's estimates)",
+)
+ALERTS = Topic(
+    "/scour/alerts", "scour_msgs/msg/ScourAlert", LATCHED, "locator → users", rate="one per alarming pass"
+)
+DIAGNOSTICS = Topic(
+    "/diagnostics",
+    "diagnostic_msgs/msg/DiagnosticArray",
+    LATCHED,
+    "every node",
+    rate="about 1 per s per node",
+)
 """Latched: a node's first status goes out ~1 s after start, which can beat the discovery match
 with the recorder (seen: the locator's first status missing from the bag, 1 run in 8)."""
 
@@ -78,6 +117,7 @@ FLOW = Topic(
     Qos("reliable", "volatile", 100),
     "every consumer of sample blocks → sim and replay: blocks taken per topic (back-pressure)",
     recorded=False,
+    rate="every 25 blocks taken, and 1 per s",
 )
 """Each status: name = the node, hardware_id = its life (restart count), values = topic → blocks
 taken (``scour_ros.flow``). Not recorded: control traffic, and the recorder reports too."""

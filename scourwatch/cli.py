@@ -279,13 +279,14 @@ def _by_hand(options: RunOptions) -> str:
 
     env = localhost_defaults({}, options.domain_id)
     lines = [
-        "# The graph by hand: run each command in its own shell (or end it with &), the recorder",
-        "# and the sensors before the simulator. Same parameters and seeds as `scourwatch run`.",
+        "# The graph by hand, as `scourwatch run` starts it (same parameters, same seeds, same result):",
+        "# `bash` this file, or paste each command into its own shell (without the &). Consumers first;",
+        "# the simulator waits for them and exits after the last pass; Ctrl-C stops the rest.",
         *(f"export {k}={shlex.quote(v)}" for k, v in sorted(env.items())),
     ]
     for name, argv in by_hand_commands(options):
-        lines += [f"# {name}", shlex.join(argv)]
-    return "\n".join(lines)
+        lines += [f"# {name}", shlex.join(argv) + " &"]
+    return "\n".join([*lines, "wait"])
 
 
 def _run_options(args: argparse.Namespace) -> RunOptions:

@@ -84,9 +84,11 @@ def test_the_graph_started_by_hand_gives_the_alert_scourwatch_run_recorded(tmp_p
             env[key] = shlex.split(value)[0] if value else ""
         elif line.startswith("# "):
             name = line[2:].strip()
-        elif line.strip():
+        elif line.strip() and line != "wait":
+            assert line.endswith(" &")
             log = (tmp_path / f"{name}.log").open("w")
-            procs[name] = subprocess.Popen(shlex.split(line), stdout=log, stderr=subprocess.STDOUT, env=env)
+            argv = shlex.split(line[:-2])
+            procs[name] = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, env=env)
     assert set(procs) == {"scour_sensor_S1", "scour_sensor_S2", "scour_sensor_S3", "scour_sensor_S4",
                           "scour_locator", "scour_sim"}  # fmt: skip
     assert list(procs)[-1] == "scour_sim"  # producers last

@@ -1,0 +1,87 @@
+"""The README's topic and parameter tables, generated from the one contract and parameter table.
+
+``python -m scourwatch.docs`` rewrites them in place between their markers; a test fails when the
+README has drifted from ``msgs_schema.contract`` or ``msgs_schema.params``.
+"""
+
+from __future__ import annotations
+
+import re
+import sys
+from pathlib import Path
+
+from msgs_schema import contract, params
+
+README = Path(__file__).resolve().parents[1] / "README.md"
+MARK = "<!-- generated: {name} (python -m scourwatch.docs) -->"
+END = "<!-- end: {name} -->"
+
+
+def _qos(q: contract.Qos) -> str:
+    return f"{q.reliability}, {q.durability.replace('_', ' ')}, depth {q.depth}"
+
+
+def topic_table() -> str:
+    """Every topic of the contract (one row for the per-sensor ones, Sx)."""
+    rows = ["| topic | type | QoS | rate | from → to |", "|---|---|---|---|---|"]
+    seen: set[str] = set()
+    for t in contract.all_topics():
+        name = re.sub(r"/S\d\b", "/Sx", t.name)
+        if name in seen:
+            continue
+        seen.add(name)
+        note = "" if t.recorded else " (not recorded)"
+        rows.append(f"| `{name}` | `{t.type}` | {_qos(t.qos)} | {t.rate} | {t.doc}{note} |")
+    return "\n".join(rows)
+
+
+def _range(spec: params.Param) -> str:
+    if spec.choices:
+        return " / ".join(spec.choices)
+    lo = "" if spec.low is None else f"≥ {spec.low:g}"
+    hi = "" if spec.high is None else f"≤ {spec.high:g}"
+    return ", ".join(x for x in (lo, hi) if x)
+
+
+def param_table() -> str:
+    """Every node's parameters: type, default, range, meaning."""
+    kinds = {bool: "bool", int: "int", float: "double", str: "string"}
+    rows = ["| node | parameter | type | default | range | meaning |", "|---|---|---|---|---|---|"]
+    for node, table in params.NODES.items():
+        for name, spec in {**table, **params.COMMON}.items():
+            default = "required" if spec.required else f"`{spec.default!r}`"
+            doc = spec.doc.replace("|", "\\|")
+            rows.append(
+                f"| {node} | `{name}` | {kinds[type(spec.default)]} | {default} | {_range(spec)} | {doc} |"
+            )
+    return "\n".join(rows)
+
+
+TABLES = {"topics": topic_table, "parameters": param_table}
+
+
+def render(text: str) -> str:
+    """``text`` with every generated table replaced by its current form (ValueError: a marker missing)."""
+    for name, make in TABLES.items():
+        start, end = MARK.format(name=name), END.format(name=name)
+        if start not in text or end not in text:
+            raise ValueError(f"README: the markers of the {name} table are missing ({start} … {end})")
+        head, rest = text.split(start, 1)
+        _, tail = rest.split(end, 1)
+        text = f"{head}{start}\n{make()}\n{end}{tail}"
+    return text
+
+
+def main() -> int:
+    text = README.read_text()
+    new = render(text)
+    if new != text:
+        README.write_text(new)
+        print(f"{README}: tables rewritten")
+    else:
+        print(f"{README}: tables up to date")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
