@@ -1,8 +1,10 @@
 """scour-replay: publish a bag's stored CDR bytes in log-time order, timing scaled by ``rate``.
 
 ``scour-replay BAG [--rate R] [--topics T ...] [--start S] [--end S] [--loop] [--clock]``.
-Start and end are seconds from the bag's first message. It waits for subscribers on every replayed
-topic first (``--wait S``), so a replay into fresh nodes loses nothing.
+Start and end are seconds from the bag's first message. Asked to (``--subscribers N``), it first
+waits up to ``--wait S`` for N subscribers on every replayed topic, so a replay into fresh nodes
+loses nothing; otherwise it starts at once. Progress is logged every tenth of the messages, and a
+last line says what was replayed.
 """
 
 from __future__ import annotations
@@ -73,9 +75,12 @@ class Replayer(ScourNode):
         for node, life, taken in read_report(msg):
             self.gate.report(node, life, taken, self.published)
 
-    def run(self) -> int:
-        t0 = time.monotonic()
+    def _wait_for_subscribers(self) -> None:
         need = self.opt.subscribers
+        if need <= 0:
+            return
+        self.get_logger().info(f"waiting for {need} subscriber(s) on each of {len(self.pubs)} topics")
+        t0 = time.monotonic()
         while any(self.count_subscribers(t) < need for t in self.pubs):
             if time.monotonic() - t0 > self.opt.wait:
                 missing = next(t for t in self.pubs if self.count_subscribers(t) < need)
@@ -85,16 +90,24 @@ class Replayer(ScourNode):
                 break
             time.sleep(0.05)
         time.sleep(0.3)
+
+    def run(self) -> int:
+        self._wait_for_subscribers()
         start_ns = self.info.start_ns + int(self.opt.start * 1e9)
         end_ns = self.info.start_ns + int(self.opt.end * 1e9) if self.opt.end is not None else None
+        total = sum(t.count for t in self.info.topics if t.name in self.pubs)
+        log = self.get_logger()
         while True:
             wall0 = time.monotonic()
             first: int | None = None
+            last = 0
             n = 0
+            step = max(1, total // 10)
             for topic, _, data, log_ns, _ in iter_raw(self.bag, self.topics):
                 if log_ns < start_ns or (end_ns is not None and log_ns > end_ns):
                     continue
                 first = log_ns if first is None else first
+                last = log_ns
                 if self.opt.rate > 0:
                     due = (log_ns - first) / 1e9 / self.opt.rate - (time.monotonic() - wall0)
                     if due > 0:
@@ -104,11 +117,20 @@ class Replayer(ScourNode):
                     rclpy_spin_once(self, 0.005)
                 self.publish(self.pubs[topic], data)
                 n += 1
-            self.get_logger().info(f"replayed {n} messages from {self.bag}")
+                if n % step == 0 and n < total:
+                    log.info(
+                        f"replayed {n}/{total} messages ({100 * n / total:.0f} %),"
+                        f" {(log_ns - first) / 1e9:.1f} s of the bag"
+                    )
+            span = (last - first) / 1e9 if first is not None else 0.0
+            log.info(
+                f"replayed {n} messages on {len(self.pubs)} topics from {self.bag}: {span:.1f} s of the bag "
+                f"in {time.monotonic() - wall0:.1f} s"
+            )
             if not self.opt.loop:
                 break
         if not self.wait_for_delivery(list(self.pubs.values())):
-            self.get_logger().warning("some subscribers did not acknowledge every message within 30 s")
+            log.warning("some subscribers did not acknowledge every message within 30 s")
         return 0
 
 
@@ -123,8 +145,13 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
     ap.add_argument("--end", type=float, help="seconds from the bag's start")
     ap.add_argument("--loop", action="store_true")
     ap.add_argument("--clock", action="store_true", help="also publish /clock from the bag")
-    ap.add_argument("--wait", type=float, default=30.0, help="wait this long for subscribers")
-    ap.add_argument("--subscribers", type=int, default=1, help="subscribers to wait for on every topic")
+    ap.add_argument(
+        "--subscribers",
+        type=int,
+        default=0,
+        help="first wait for this many subscribers on every topic (default 0: start at once)",
+    )
+    ap.add_argument("--wait", type=float, default=30.0, help="…for at most this long, s (default 30)")
     ap.add_argument(
         "--max-lag",
         type=int,
