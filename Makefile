@@ -39,7 +39,6 @@ lint: install
 	$(VENV)/bin/mypy bridge_model scour_sim_node sensor_nodes locator_node msgs_schema scour_ros scourwatch bench
 
 demo: install
-	$(VENV)/bin/scourwatch modes
 	$(VENV)/bin/scourwatch modes --plot out/plots
 	$(VENV)/bin/scourwatch run --scenario scenarios/default.yaml --params config/params.yaml \
 		--alerts-json out/alerts.json --log-dir out/logs --bag bags/demo_$$(date +%Y%m%d_%H%M%S)

@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any, NoReturn
 from bridge_model.config import BridgeConfig, ConfigError, ScourState
 from msgs_schema.params import ParamError
 from scourwatch.bag.rosbag2 import BagError
+from scourwatch.progress import progress
 
 if TYPE_CHECKING:
     from scourwatch.launch import RunOptions, RunResult
@@ -97,8 +98,6 @@ def cmd_modes(args: argparse.Namespace) -> int:
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
-    from tqdm import tqdm
-
     from bridge_model.fem.bridge import assemble
     from bridge_model.fem.modes import summarise
     from scour_sim_node.config import PassSpec, SimulationConfig
@@ -117,8 +116,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         raise UsageError(f"--out {out}: directory {out.parent} does not exist")
     t0 = time.perf_counter()
     p = Pass(spec, bridge=config, sim=sim)
-    with tqdm(total=p.n_samples, unit="sample", unit_scale=True, delay=1.0, file=sys.stderr,
-              desc="simulating", leave=False) as bar:  # fmt: skip
+    with progress(p.n_samples, "simulating", "samples", unit_scale=True, delay=1.0, leave=False) as bar:
         r = p.run(progress=bar.update, block_size=4096)
     wall = time.perf_counter() - t0
     r.save_npz(str(out))
@@ -188,19 +186,17 @@ def cmd_soak(args: argparse.Namespace) -> int:
 
 
 def _soak_sweep(args: argparse.Namespace, seeds: list[int], out: Path) -> int:
-    from tqdm import tqdm
-
     from scourwatch.soak import soak_sweep
 
     print(f"scourwatch soak: {len(seeds)} seeds × {args.passes} passes, {args.workers} worker(s), in {out}")
-    with tqdm(total=len(seeds), desc="soaks", unit="soak", file=sys.stderr) as bar:
+    with progress(len(seeds), "soaks", "soaks") as bar:
 
-        def progress(r: Any) -> None:
+        def on_soak(r: Any) -> None:
             bar.update(1)
             if r.problems:
-                tqdm.write(f"seed {r.seed}: FAIL: {'; '.join(r.problems)}", file=sys.stderr)
+                bar.write(f"seed {r.seed}: FAIL: {'; '.join(r.problems)}")
 
-        reports = soak_sweep(seeds, args.passes, out, args.workers, args.scour, progress=progress)
+        reports = soak_sweep(seeds, args.passes, out, args.workers, args.scour, progress=on_soak)
     failed = [r.seed for r in reports if r.problems]
     print(f"{len(reports) - len(failed)}/{len(reports)} soaks passed; wrote {out / 'summary.md'}")
     return 1 if failed else 0

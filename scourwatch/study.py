@@ -288,12 +288,12 @@ def dask_runner(address: str) -> Runner:
 
 def run_study(config: StudyConfig, runner: Runner | None = None, progress: bool = True) -> list[JobResult]:
     """All the study's passes, in pass order (whatever order the runner finished them in)."""
-    from tqdm import tqdm
+    from scourwatch.progress import progress as bar_for
 
     jobs = draw_jobs(config)
     runner = runner or local_runner()
     results: dict[int, JobResult] = {}
-    with tqdm(total=len(jobs), desc="study passes", unit="pass", disable=not progress) as bar:
+    with bar_for(len(jobs), "study passes", "passes", disable=not progress) as bar:
         for r in runner(jobs, config.ssi):
             results[r.job.index] = r
             bar.update(1)
