@@ -6,6 +6,7 @@ Bad input gives one line on stderr and exit status 2, never a traceback.
 from __future__ import annotations
 
 import argparse
+import difflib
 import json
 import os
 import shlex
@@ -35,7 +36,17 @@ class UsageError(Exception):
 
 
 class _Parser(argparse.ArgumentParser):
+    argv: list[str] = []
+    """The command line being parsed (set by ``main``): an unknown flag is named before a missing one."""
+
     def error(self, message: str) -> NoReturn:
+        known = [s for s in self._option_string_actions if s.startswith("--")]
+        for tok in _Parser.argv:
+            flag = tok.split("=", 1)[0]
+            if flag.startswith("--") and flag not in known and self._subparsers is None:
+                near = difflib.get_close_matches(flag, known, n=1)
+                hint = f" (did you mean {near[0]}?)" if near else ""
+                raise UsageError(f"unrecognized argument {flag}{hint}", self.prog)
         raise UsageError(message, self.prog)
 
 
@@ -619,6 +630,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
+    _Parser.argv = list(sys.argv[1:] if argv is None else argv)
     try:
         args = parser.parse_args(argv)
         func: Callable[[argparse.Namespace], int] = args.func

@@ -71,6 +71,10 @@ def test_plots_written(tmp_path):
         (["frobnicate"], "invalid choice"),
         ([], "required"),
         (["modes", "--config", "/nonexistent/bridge.yaml"], "cannot read bridge config"),
+        # Issue 16: a misspelt flag is named, not hidden behind the required one it was meant to be.
+        (["run", "--scenaro", "s.yaml"], "unrecognized argument --scenaro (did you mean --scenario?)"),
+        (["run", "--scenario", "scenarios/default.yaml", "--replay", "/nope"], "/nope: no such bag folder"),
+        (["echo", "/nope"], "/nope: not a topic of the contract"),
     ],
 )
 def test_bad_arguments_one_line_exit_2(args, needle):
