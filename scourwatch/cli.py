@@ -14,7 +14,7 @@ import sys
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, NoReturn
+from typing import TYPE_CHECKING, Any, ClassVar, NoReturn
 
 from bridge_model.config import BridgeConfig, ConfigError, ScourState
 from msgs_schema.params import ParamError
@@ -36,7 +36,7 @@ class UsageError(Exception):
 
 
 class _Parser(argparse.ArgumentParser):
-    argv: list[str] = []
+    argv: ClassVar[list[str]] = []
     """The command line being parsed (set by ``main``): an unknown flag is named before a missing one."""
 
     def error(self, message: str) -> NoReturn:
