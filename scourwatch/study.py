@@ -483,6 +483,22 @@ class Verdict:
     measured: str
     met: bool | None
     """None: reported, not a target."""
+    undecided: str = ""
+    """Set when the point estimate misses the target but the passes cannot tell (the target lies
+    inside the 95 % interval): the verdict is 'too few passes', not 'no'."""
+
+
+def _rate_verdict(target: str, want: float, k: int, n: int, measured: str, at_most: bool = False) -> Verdict:
+    """A target on a binomial rate (k of n): at least ``want`` (or at most, ``at_most``)."""
+    rate = k / n
+    met = rate <= want if at_most else rate >= want
+    lo, hi = clopper_pearson(k, n)
+    wanted = f"{'≤' if at_most else '≥'} {100 * want:g} %"
+    if not met and lo <= want <= hi:
+        return Verdict(
+            target, wanted, measured, False, f"too few to tell: 95 % CI {100 * lo:.1f}–{100 * hi:.1f} %"
+        )
+    return Verdict(target, wanted, measured, met)
 
 
 def verdicts(summ: dict[str, Any], table: dict[str, dict[str, float]]) -> list[Verdict]:
@@ -493,11 +509,8 @@ def verdicts(summ: dict[str, Any], table: dict[str, dict[str, float]]) -> list[V
         if got:
             k = round(got["rate"] * got["n"])
             out.append(
-                Verdict(
-                    f"{d} m located",
-                    f"≥ {100 * want:g} %",
-                    f"{100 * got['rate']:.1f} % ({k}/{got['n']})",
-                    got["rate"] >= want,
+                _rate_verdict(
+                    f"{d} m located", want, k, got["n"], f"{100 * got['rate']:.1f} % ({k}/{got['n']})"
                 )
             )
     mx = summ["mixed_depths"]
@@ -513,26 +526,16 @@ def verdicts(summ: dict[str, Any], table: dict[str, dict[str, float]]) -> list[V
     fa_k, fa_n = summ["false_alarms"], summ["healthy_passes"]
     if fa_n:
         lo, hi = clopper_pearson(fa_k, fa_n)
-        out.append(
-            Verdict(
-                "false alarms",
-                f"≤ {100 * FALSE_ALARM_MAX:g} %",
-                f"{100 * summ['false_alarm_rate']:.1f} % ({fa_k}/{fa_n}; "
-                f"95 % CI {100 * lo:.1f}–{100 * hi:.1f} %)",
-                summ["false_alarm_rate"] <= FALSE_ALARM_MAX,
-            )
+        measured = (
+            f"{100 * summ['false_alarm_rate']:.1f} % ({fa_k}/{fa_n}; 95 % CI {100 * lo:.1f}–{100 * hi:.1f} %)"
         )
+        out.append(_rate_verdict("false alarms", FALSE_ALARM_MAX, fa_k, fa_n, measured, at_most=True))
     if summ["depth_cases"]:
-        dw = summ["depth_within_0.25m"]
-        out.append(
-            Verdict(
-                "depth within ±0.25 m",
-                f"≥ {100 * DEPTH_WITHIN_MIN:g} %",
-                f"{100 * dw:.1f} % of {summ['depth_cases']} supports "
-                f"(median error {summ['depth_abs_error_median_m']:.3f} m)",
-                dw >= DEPTH_WITHIN_MIN,
-            )
+        dw, nd = summ["depth_within_0.25m"], summ["depth_cases"]
+        measured = (
+            f"{100 * dw:.1f} % of {nd} supports (median error {summ['depth_abs_error_median_m']:.3f} m)"
         )
+        out.append(_rate_verdict("depth within ±0.25 m", DEPTH_WITHIN_MIN, round(dw * nd), nd, measured))
     decided = {k: row for k, row in table.items() if k in DECIDING}
     fft_ratio = [(row["fft_plain_rmse"] / row["pencil_rmse"], k) for k, row in decided.items()]
     ssi_ratio = [(row["pencil"] / row["ssi"], k) for k, row in decided.items()]

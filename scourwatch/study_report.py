@@ -187,6 +187,8 @@ def write_report(
     if change:
         plot_fig13(change, out / "fig13.png")
     met = all(v.met for v in judged if v.met is not None)
+    failed = [v for v in judged if v.met is False and not v.undecided]
+    verdict = "yes" if met else ("no" if failed else "not decided: too few passes for some targets")
     lines = [
         *_header_lines(config, results, outcomes, wall_s, runner),
         *_target_lines(judged),
@@ -194,7 +196,7 @@ def write_report(
         *_identification_lines(table),
         *_fig13_lines(change),
         *_run_lines(results),
-        f"- all targets met: {'yes' if met else 'no'}",
+        f"- all targets met: {verdict}",
     ]
     (out / "report.md").write_text("\n".join(lines) + "\n")
     payload = {
@@ -237,7 +239,7 @@ def _header_lines(
 def _target_lines(judged: list[Verdict]) -> list[str]:
     lines = ["## Targets", "", "| target | wanted | measured | met |", "|---|---|---|---|"]
     for v in judged:
-        met = "–" if v.met is None else ("yes" if v.met else "**no**")
+        met = "–" if v.met is None else ("yes" if v.met else (v.undecided or "**no**"))
         lines.append(f"| {v.target} | {v.wanted} | {v.measured} | {met} |")
     return lines
 

@@ -283,3 +283,24 @@ def test_a_support_whose_own_local_mode_is_unseen_is_named_only_by_elimination()
     assert "location undetermined: M4 not identified, M6 not identified" in res.undecided
     res = _window(loc, ref, shifts, SIGMA, missing=("S4",))
     assert res.supports == ["pier"] and res.depths_m["pier"] == pytest.approx(1.0, abs=0.25)
+
+
+def test_a_target_that_too_few_passes_cannot_decide_is_not_reported_as_missed():
+    """Issue 16: `make study PASSES=20` said "no" for 0.5 m located 2/3 (≥ 95 % wanted): three
+    passes cannot tell. A miss whose 95 % interval holds the target is 'too few to tell'; a miss
+    that the passes do establish is still 'no'."""
+    from scourwatch.study import verdicts
+
+    summ = {
+        "located_per_depth": {"0.5": {"rate": 2 / 3, "n": 3}, "1": {"rate": 0.5, "n": 100}},
+        "mixed_depths": {"n": 0},
+        "false_alarms": 1,
+        "healthy_passes": 5,
+        "false_alarm_rate": 0.2,
+        "depth_cases": 0,
+    }
+    by_target = {v.target: v for v in verdicts(summ, {})}
+    small = by_target["0.5 m located"]
+    assert small.met is False and small.undecided.startswith("too few to tell: 95 % CI 9.4–99.2 %")
+    assert by_target["1 m located"].met is False and by_target["1 m located"].undecided == ""
+    assert by_target["false alarms"].undecided.startswith("too few to tell")
