@@ -60,20 +60,27 @@ def plot_confusion(outcomes: list[Outcome], path: Path) -> np.ndarray:
 
 
 def plot_detection(summ: dict[str, Any], path: Path) -> None:
+    """Location rate per depth and location; a cell without passes says so instead of looking like
+    0 %, and each bar carries its pass count."""
     plt = _plt()
     depths = list(summ["located"])
     locs = sorted({loc for d in depths for loc in summ["located"][d]})
-    fig, ax = plt.subplots(figsize=(7, 3.8))
+    fig, ax = plt.subplots(figsize=(8.5, 3.8))
     w = 0.8 / max(1, len(locs))
     for k, loc in enumerate(locs):
-        rates = [summ["located"][d].get(loc, {}).get("rate", np.nan) * 100 for d in depths]
-        ax.bar(np.arange(len(depths)) + k * w, rates, w, label=loc)
+        x = np.arange(len(depths)) + k * w
+        cells = [summ["located"][d].get(loc) for d in depths]
+        rates = [100 * c["rate"] if c and c["n"] else np.nan for c in cells]
+        ax.bar(x, rates, w, label=loc)
+        for xi, c, r in zip(x, cells, rates, strict=True):
+            label = f"{c['n']}" if c and c["n"] else "no\npasses"
+            ax.text(xi, (0 if np.isnan(r) else r) + 1, label, ha="center", va="bottom", fontsize=6)
     ax.set_xticks(np.arange(len(depths)) + 0.4 - w / 2, [f"{d} m" for d in depths])
     ax.set_ylabel("correctly located, %")
-    ax.set_xlabel("scour depth (deepest support)")
-    ax.set_ylim(0, 105)
+    ax.set_xlabel("scour depth (deepest support); numbers: passes per bar")
+    ax.set_ylim(0, 112)
     ax.axhline(95, color="grey", lw=0.8, ls="--")
-    ax.legend(ncol=4, fontsize=8, loc="lower right")
+    ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.01, 0.5), title="location", title_fontsize=8)
     ax.set_title("Detection and location rate per depth and location")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -110,7 +117,7 @@ def plot_scatter(results: list[JobResult], path: Path) -> None:
     plt = _plt()
     truth = clean_truth()
     healthy = [r for r in results if not r.error and r.job.location == "none" and r.job.role == "test"]
-    fig, axes = plt.subplots(1, len(PLAN), figsize=(2.0 * len(PLAN), 3.6), sharey=False)
+    fig, axes = plt.subplots(1, len(PLAN), figsize=(2.6 * len(PLAN), 4.0), sharey=False)
     for k, (m, ax) in enumerate(zip(PLAN, axes, strict=True)):
         for j, method in enumerate(("pencil", "ssi", "fft", "fft_plain")):
             v = np.array(
@@ -123,9 +130,10 @@ def plot_scatter(results: list[JobResult], path: Path) -> None:
             if v.size:
                 dev = 100 * (v / truth[k] - 1)
                 ax.plot(np.full(v.size, j) + np.linspace(-0.15, 0.15, v.size), dev, ".", ms=3)
-        ax.set_xticks(range(4), ["pencil", "SSI", "FFT", "plain FFT"], fontsize=7, rotation=45)
+        ax.set_xticks(range(4), ["pencil", "SSI", "FFT", "plain"], fontsize=7, rotation=60)
         ax.set_title(f"{m.mode}@{m.sensor}", fontsize=9)
         ax.set_yscale("symlog", linthresh=0.05)
+        ax.tick_params(axis="y", labelsize=7)
     axes[0].set_ylabel("error against the noise-free truth, % (symlog)")
     fig.suptitle("Frequency scatter per method on the same healthy windows")
     fig.tight_layout()

@@ -91,8 +91,14 @@ def _plot_window_spectra(
 
 def _plot_shifts(bag: Path, out: Path, sensors: tuple[str, ...], windows: dict[int, Any]) -> Path:
     plt = _pyplot()
-    passes = sorted(windows)
     modes = ("M1", "M4", "M5", "M6")
+    # Baseline passes have no shift yet: only passes with some shift get a bar and a legend entry.
+    passes = [
+        p
+        for p in sorted(windows)
+        if any(e.valid and math.isfinite(e.shift_percent) and e.mode in modes for e in windows[p].estimates)
+    ]
+    left_out = sorted(set(windows) - set(passes))
     fig, axes = plt.subplots(1, len(sensors), figsize=(14, 4), sharey=True)
     width = 0.8 / max(len(passes), 1)
     for j, s in enumerate(sensors):
@@ -100,19 +106,26 @@ def _plot_shifts(bag: Path, out: Path, sensors: tuple[str, ...], windows: dict[i
         for n, pid in enumerate(passes):
             shifts = {e.mode: e.shift_percent for e in windows[pid].estimates if e.sensor_id == s and e.valid}
             vals = [shifts.get(m, math.nan) for m in modes]
-            ax.bar(
-                np.arange(len(modes)) + n * width,
-                [0 if math.isnan(v) else v for v in vals],
-                width,
-                label=f"pass {pid}",
-            )
+            ax.bar(np.arange(len(modes)) + n * width, vals, width, label=f"pass {pid}", color=f"C{n % 10}")
+            tracked = {e.mode for e in windows[pid].estimates if e.sensor_id == s}
+            for i, v in enumerate(vals):
+                if math.isnan(v) and modes[i] in tracked:  # tracked here, not identified: not a 0 % bar
+                    ax.text(i + n * width, 0, "×", ha="center", va="bottom", fontsize=7, color=f"C{n % 10}")
         ax.set_xticks(np.arange(len(modes)) + 0.4 - width / 2, modes)
         ax.set_title(s)
         ax.axhline(0, color="k", lw=0.6)
         ax.grid(axis="y", alpha=0.3)
     axes[0].set_ylabel("frequency shift from the baseline (%)")
-    axes[-1].legend(fontsize=8)
-    fig.suptitle(f"Frequency shift per mode and sensor (paper Fig. 13) — {bag.name}")
+    if passes:
+        axes[-1].legend(fontsize=8)
+    note = (
+        f"; passes {', '.join(map(str, left_out))} have no shift (baseline or not decided)"
+        if left_out
+        else ""
+    )
+    fig.suptitle(
+        f"Frequency shift per mode and sensor (paper Fig. 13) — {bag.name}{note}; × = not identified"
+    )
     fig.tight_layout()
     path = out / "frequency_shifts.png"
     fig.savefig(path, dpi=100)
