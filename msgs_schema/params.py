@@ -111,6 +111,10 @@ NODES: dict[str, dict[str, Param]] = {
         "chunk_size": Param(256 * 1024, "MCAP chunk size, bytes", 1024, 1 << 30),
     },
     "scour_replay": {},
+    "scour_foxglove": {
+        "host": Param("127.0.0.1", "address the Foxglove WebSocket server binds (loopback unless told)"),
+        "port": Param(8765, "its port (0: any free one, logged)", 0, 65535),
+    },
 }
 
 

@@ -24,6 +24,7 @@ PROGRAMS: dict[str, str] = {
     "scour_sensor": "scour-sensor",
     "scour_locator": "scour-locator",
     "scour_record": "scour-record",
+    "scour_foxglove": "scour-foxglove",
 }
 """Entry point of each node kind (pyproject's ``[project.scripts]``)."""
 
@@ -35,6 +36,7 @@ SUMMARIES: dict[str, str] = {
     "scour_locator": "buffers free vibration after each departure, tracks M1, M4, M5, M6 against a "
     "learnt baseline and publishes /scour/alerts (transient local: a late subscriber still gets them)",
     "scour_record": "records every topic of the contract to an MCAP bag (rosbag2 layout)",
+    "scour_foxglove": "serves the graph's topics live to Foxglove over its WebSocket protocol",
 }
 
 EXAMPLES: dict[str, list[str]] = {
@@ -45,6 +47,7 @@ EXAMPLES: dict[str, list[str]] = {
     ],
     "scour_locator": ["scour-locator --ros-args -p baseline_passes:=3 -p save_baseline_file:=baseline.json"],
     "scour_record": ["scour-record --ros-args -p bag:=out/my_bag"],
+    "scour_foxglove": ["scour-foxglove --ros-args -p port:=8765"],
 }
 
 

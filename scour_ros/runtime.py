@@ -112,7 +112,7 @@ def spin_node(
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except Exception as exc:  # a node that dies says why, in one line, and exits non-zero
-        name = getattr(node, "get_name", lambda: "node")()
+        name = getattr(node, "get_name", lambda: kind or "node")()
         print(f"{name}: fatal: {type(exc).__name__}: {exc}", file=sys.stderr)
         code = 1
     finally:

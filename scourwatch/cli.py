@@ -249,7 +249,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     scenario = Scenario.from_yaml(args.scenario)  # validated before anything starts
     options = _run_options(args)
     if args.print_commands:
-        print(_by_hand(options))
+        from scourwatch.launch import by_hand_script
+
+        print(by_hand_script(options))
         return 0
     print(
         f"scourwatch run: {len(scenario.passes)} passes, baseline {scenario.baseline_passes}, "
@@ -277,23 +279,6 @@ def cmd_run(args: argparse.Namespace) -> int:
         + (f", lost to a restart: {result.lost_passes}" if result.lost_passes else "")
     )
     return _run_status(result, args.log_dir)
-
-
-def _by_hand(options: RunOptions) -> str:
-    """A shell script that starts the graph's nodes one by one, as ``scourwatch run`` would."""
-    from scour_ros.runtime import localhost_defaults
-    from scourwatch.launch import by_hand_commands
-
-    env = localhost_defaults({}, options.domain_id)
-    lines = [
-        "# The graph by hand, as `scourwatch run` starts it (same parameters, same seeds, same result):",
-        "# `bash` this file, or paste each command into its own shell (without the &). Consumers first;",
-        "# the simulator waits for them and exits after the last pass; Ctrl-C stops the rest.",
-        *(f"export {k}={shlex.quote(v)}" for k, v in sorted(env.items())),
-    ]
-    for name, argv in by_hand_commands(options):
-        lines += [f"# {name}", shlex.join(argv) + " &"]
-    return "\n".join([*lines, "wait"])
 
 
 def _run_options(args: argparse.Namespace) -> RunOptions:
@@ -326,7 +311,21 @@ def _run_options(args: argparse.Namespace) -> RunOptions:
         Path(args.scenario), params, args.domain_id, Path(args.log_dir),
         Path(args.stats_dir) if args.stats_dir else None, args.timeout, bag=bag, replay=replay,
         rate=args.rate, max_restarts=args.max_restarts, wrappers=wrappers,
+        foxglove=_host_port(args.foxglove) if args.foxglove else None,
     )  # fmt: skip
+
+
+def _host_port(text: str) -> tuple[str, int]:
+    """``HOST:PORT``, ``HOST`` or ``:PORT`` (defaults 127.0.0.1 and 8765), checked."""
+    host, sep, port = text.rpartition(":") if ":" in text else (text, "", "")
+    host = host or "127.0.0.1"
+    try:
+        number = int(port) if sep and port else 8765
+    except ValueError:
+        raise UsageError(f"--foxglove {text}: port {port!r} is not a number") from None
+    if not 0 <= number <= 65535:
+        raise UsageError(f"--foxglove {text}: port must be 0–65535")
+    return host, number
 
 
 def _run_status(result: RunResult, log_dir: str) -> int:
@@ -482,6 +481,10 @@ def _add_run(sub: Any) -> None:
     p.add_argument("--bag", metavar="DIR", help="record every topic to this rosbag2 (MCAP) folder")
     p.add_argument("--replay", metavar="BAG", help="feed the raw sensor topics of BAG instead of simulating")
     p.add_argument("--rate", type=float, default=1.0, help="replay time scale (with --replay; 0 = flat out)")
+    p.add_argument(
+        "--foxglove", nargs="?", const="127.0.0.1:8765", metavar="HOST:PORT",
+        help="serve the topics live to Foxglove's WebSocket (default 127.0.0.1:8765; loopback unless told)",
+    )  # fmt: skip
     p.set_defaults(func=cmd_run)
 
 
@@ -584,12 +587,10 @@ def cmd_topics(args: argparse.Namespace) -> int:
 
 def cmd_env(args: argparse.Namespace) -> int:
     """The exports that keep a user's own rclpy process on this host, as the graph's nodes are."""
-    from scour_ros.runtime import localhost_defaults
+    from scourwatch.launch import shell_exports
 
-    env = localhost_defaults({}, _domain(args, 42))
     print('# eval "$(scourwatch env)": your own rclpy process then stays on loopback, on this domain')
-    for k, v in sorted(env.items()):
-        print(f"export {k}={shlex.quote(v)}")
+    print("\n".join(shell_exports(_domain(args, 42))))
     return 0
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import os
+import shlex
 import shutil
 import signal
 import subprocess
@@ -102,7 +103,7 @@ class RunResult:
     """Monotonic time the last pass's modal estimates arrived."""
 
 
-_PROGRAMS = ("scour-sim", "scour-sensor", "scour-locator", "scour-record", "scour-replay")
+_PROGRAMS = ("scour-sim", "scour-sensor", "scour-locator", "scour-record", "scour-replay", "scour-foxglove")
 
 
 def _entry_point(name: str) -> list[str]:
@@ -118,6 +119,7 @@ def _entry_point(name: str) -> list[str]:
         "scour-locator": "locator_node.node",
         "scour-record": "scourwatch.bag.recorder",
         "scour-replay": "scourwatch.bag.replay",
+        "scour-foxglove": "scourwatch.foxglove_bridge",
     }
     return [sys.executable, "-m", module[name]]
 
@@ -131,6 +133,7 @@ def node_commands(
     bag: Path | None = None,
     replay: Path | None = None,
     rate: float = 1.0,
+    foxglove: tuple[str, int] | None = None,
 ) -> list[tuple[str, list[str]]]:
     """(name, argv) of every node of the graph, parameters on the ROS command line."""
     common = ["--params-file", str(params_file)] if params_file else []
@@ -144,6 +147,17 @@ def node_commands(
         return args + extra.get(node, [])
 
     out = []
+    # Every producer holds its output until all its readers are up: the graph's consumer (sensors
+    # for raw topics, the locator for theirs), plus the recorder and the Foxglove bridge if asked.
+    readers = 1 + (bag is not None) + (foxglove is not None)
+    if foxglove is not None:
+        host, port = foxglove
+        out.append(
+            (
+                "scour_foxglove",
+                _entry_point("scour-foxglove") + ros("scour_foxglove", {"host": host, "port": port}),
+            )
+        )
     if bag is not None:
         out.append(
             ("scour_record", _entry_point("scour-record") + ros("scour_record", {"bag": bag.resolve()}))
@@ -151,14 +165,13 @@ def node_commands(
     if replay is not None:
         raw = [contract.raw(s).name for s in contract.SENSORS]
         argv = [str(replay.resolve()), "--rate", str(rate), "--topics", *raw, "--clock"]
-        argv += ["--subscribers", "2" if bag is not None else "1"]
+        argv += ["--subscribers", str(readers)]
         out.append(("scour_replay", _entry_point("scour-replay") + argv + ros("scour_replay", {})))
     else:
-        n = 2 if bag is not None else 1
         sim = {
             "scenario_file": scenario_path.resolve(),
-            "subscribers_per_raw_topic": n,
-            "subscribers_per_sensor_topic": n,
+            "subscribers_per_raw_topic": readers,
+            "subscribers_per_sensor_topic": readers,
         }
         out.append(("scour_sim", _entry_point("scour-sim") + ros("scour_sim", sim)))
     power = _reference_power(scenario.dt)
@@ -168,7 +181,7 @@ def node_commands(
             "snr": float(scenario.snr[s]),
             "seed": scenario.seed * 100 + k,
             "reference_power": repr(power[s]),
-            "subscribers": 2 if bag is not None else 1,
+            "subscribers": readers,
         }
         if scenario.faults.get(s):
             params["faults"] = "'" + scenario.faults_json(s) + "'"  # a YAML string, not a list
@@ -206,6 +219,8 @@ class RunOptions:
     """A restart waits backoff_s × 2^attempt."""
     wrappers: dict[str, list[str]] = field(default_factory=dict)
     """A command prefix per node name (``--wrap``: start it on another host or namespace)."""
+    foxglove: tuple[str, int] | None = None
+    """Serve the topics to Foxglove on (host, port) (``--foxglove``; None: no live view)."""
 
 
 TIMEOUT_BASE_S = 120.0
@@ -356,7 +371,7 @@ def build_nodes(options: RunOptions, scenario: Scenario) -> list[NodeProcess]:
     """Every node process of the graph, with the locator's baseline-file policy applied."""
     commands = node_commands(
         options.scenario_path, scenario, options.params_file, options.stats_dir, options.extra_args,
-        options.bag, options.replay, options.rate,
+        options.bag, options.replay, options.rate, options.foxglove,
     )  # fmt: skip
     unknown = set(options.wrappers) - {name for name, _ in commands}
     if unknown:
@@ -371,6 +386,25 @@ def build_nodes(options: RunOptions, scenario: Scenario) -> list[NodeProcess]:
         )
         for name, cmd in commands
     ]
+
+
+def shell_exports(domain_id: int) -> list[str]:
+    """``export K=V`` lines that put a shell's processes where the graph's nodes are (loopback
+    DDS profile, the domain, one BLAS thread)."""
+    return [f"export {k}={shlex.quote(v)}" for k, v in sorted(localhost_defaults({}, domain_id).items())]
+
+
+def by_hand_script(options: RunOptions) -> str:
+    """A shell script that starts the graph's nodes one by one, as ``scourwatch run`` would."""
+    lines = [
+        "# The graph by hand, as `scourwatch run` starts it (same parameters, same seeds, same result):",
+        "# `bash` this file, or paste each command into its own shell (without the &). Consumers first;",
+        "# the simulator waits for them and exits after the last pass; Ctrl-C stops the rest.",
+        *shell_exports(options.domain_id),
+    ]
+    for name, argv in by_hand_commands(options):
+        lines += [f"# {name}", shlex.join(argv) + " &"]
+    return "\n".join([*lines, "wait"])
 
 
 def by_hand_commands(options: RunOptions) -> list[tuple[str, list[str]]]:

@@ -11,8 +11,11 @@ import json
 import os
 import shlex
 import signal
+import socket
+import struct
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -55,17 +58,80 @@ def same_alerts(got: list[Alert], want: list[Alert]) -> None:
             assert x.shifts_percent[mode] == pytest.approx(v, rel=1e-9, abs=1e-12)
 
 
-def test_the_committed_sample_bag_has_an_alert_and_its_replay_gives_the_same(tmp_path):
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def _foxglove_client(port: int, got: dict, deadline_s: float = 240.0) -> None:
+    """Connect (retrying until the server is up), note the advertised topics, subscribe to the
+    alerts, keep the first message's CDR payload."""
+    from websockets.sync.client import connect
+
+    end = time.monotonic() + deadline_s
+    while time.monotonic() < end:
+        try:
+            ws = connect(f"ws://127.0.0.1:{port}", subprotocols=["foxglove.sdk.v1", "foxglove.websocket.v1"])
+            break
+        except OSError:
+            time.sleep(0.2)
+    else:
+        return
+    with ws:
+        channels: dict[int, str] = {}
+        while time.monotonic() < end:
+            try:
+                m = ws.recv(timeout=1.0)
+            except TimeoutError:
+                continue
+            if isinstance(m, str):
+                d = json.loads(m)
+                if d.get("op") == "advertise":
+                    fresh = {c["id"]: c["topic"] for c in d["channels"]}
+                    channels.update(fresh)
+                    got["advertised"] = sorted(channels.values())
+                    for cid, topic in fresh.items():
+                        if topic == "/scour/alerts":
+                            ws.send(
+                                json.dumps(
+                                    {"op": "subscribe", "subscriptions": [{"id": 1, "channelId": cid}]}
+                                )
+                            )
+            elif m[0] == 1:  # message data: opcode, subscription id (u32), log time (u64), payload
+                sub, _ = struct.unpack_from("<IQ", m, 1)
+                if sub == 1:
+                    got["alert_cdr"] = bytes(m[13:])
+                    return
+
+
+def test_the_committed_sample_bag_replays_to_its_alert_and_foxglove_sees_it_live(tmp_path):
+    """The committed sample's recorded alert equals its replay's; during that replay a Foxglove
+    WebSocket client connected to `--foxglove` sees every recorded topic of the contract
+    advertised and receives the alert (CDR, decoded here as scour_msgs/ScourAlert)."""
+    from rclpy.serialization import deserialize_message
+    from scour_msgs.msg import ScourAlert
+
+    from msgs_schema import contract
+
     want = recorded_alerts()
     assert want, "the sample bag records no alert (make sample-bag)"
     assert want[-1].supports == ["pier"]  # the sample scenario scours the pier by 5 m
     out = tmp_path / "replayed.json"
+    port = _free_port()
+    got: dict = {}
+    client = threading.Thread(target=_foxglove_client, args=(port, got), daemon=True)
+    client.start()
     cmd = [*SCOURWATCH, "run", "--scenario", str(SCENARIO), "--params", str(PARAMS), "--replay", str(SAMPLE),
            "--rate", "10", "--alerts-json", str(out), "--domain-id", domain(), "--timeout", "120",
-           "--log-dir", str(out.with_suffix(".logs"))]  # fmt: skip
+           "--log-dir", str(tmp_path / "logs"), "--foxglove", f"127.0.0.1:{port}"]  # fmt: skip
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stdout + r.stderr
     same_alerts([Alert.from_json(a) for a in json.loads(out.read_text())], want)
+    client.join(timeout=30)
+    assert got.get("advertised") == sorted(t.name for t in contract.all_topics() if t.recorded)
+    assert "alert_cdr" in got, (tmp_path / "logs" / "scour_foxglove.log").read_text()
+    same_alerts([Alert.from_msg(deserialize_message(got["alert_cdr"], ScourAlert))], want[:1])
 
 
 def test_the_graph_started_by_hand_gives_the_alert_scourwatch_run_recorded(tmp_path):

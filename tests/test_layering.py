@@ -32,6 +32,8 @@ ROS_ALLOWED = (
     "scourwatch.launch",
     "scourwatch.bag.recorder",
     "scourwatch.bag.replay",
+    "scourwatch.echo",
+    "scourwatch.foxglove_bridge",
 )
 
 

@@ -1,0 +1,120 @@
+"""scour-foxglove: the graph's topics, live, in Foxglove (its WebSocket protocol, ``foxglove-sdk``).
+
+Every recorded topic of the contract is taken as serialised CDR (no decoding) and logged on a
+Foxglove channel of the same name with its ``ros2msg`` schema — the message definitions the bags
+carry — so Foxglove decodes alerts, modal estimates, diagnostics and the sensor blocks itself.
+Foxglove has no spectrum panel, so the bridge also logs each sensor's amplitude spectrum of its
+last ``SPECTRUM_S`` seconds, once a second, on ``/foxglove/spectrum/Sx`` (JSON: frequency_hz,
+amplitude). Loopback (127.0.0.1:8765) unless told otherwise. Open Foxglove, "Open connection",
+Foxglove WebSocket, ``ws://127.0.0.1:8765``, and import ``docs/foxglove_layout.json``.
+"""
+
+from __future__ import annotations
+
+import signal
+
+signal.signal(signal.SIGINT, signal.SIG_DFL)  # quiet Ctrl-C during the imports (see the node modules)
+
+import sys
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from msgs_schema import contract, params
+from scour_ros.node_base import ScourNode
+from scour_ros.runtime import qos_profile, spin_node
+from scourwatch.bag.schema import full_definition
+from scourwatch.spectrum import amplitude_spectrum
+
+SPECTRUM_S = 8.0
+"""Length of signal each live spectrum is taken over, s."""
+SPECTRUM_SCHEMA = {
+    "type": "object",
+    "properties": {
+        "sensor_id": {"type": "string"},
+        "frequency_hz": {"type": "array", "items": {"type": "number"}},
+        "amplitude": {"type": "array", "items": {"type": "number"}},
+    },
+}
+
+
+def bridged_topics() -> list[contract.Topic]:
+    """What Foxglove is offered: every topic the recorder keeps (not the flow control traffic)."""
+    return [t for t in contract.all_topics() if t.recorded]
+
+
+class FoxgloveBridge(ScourNode):
+    def __init__(self) -> None:
+        super().__init__("scour_foxglove")
+        v = params.declare(self, "scour_foxglove")
+        import foxglove
+
+        self.server = foxglove.start_server(name="scourwatch", host=v["host"], port=v["port"])
+        self.channels: dict[str, Any] = {}
+        self.forwarded = 0
+        for t in bridged_topics():
+            schema = foxglove.Schema(name=t.type, encoding="ros2msg", data=full_definition(t.type).encode())
+            self.channels[t.name] = foxglove.Channel(t.name, schema=schema, message_encoding="cdr")
+            self.create_subscription(
+                contract.message_type(t.type), t.name, self._forwarder(t.name), qos_profile(t.qos), raw=True
+            )
+        from rclpy.serialization import deserialize_message
+
+        self._deserialize = deserialize_message
+        self._AccelBlock = contract.message_type(contract.sensor("S1").type)
+        self.recent: dict[str, list[NDArray[np.float64]]] = {s: [] for s in contract.SENSORS}
+        self.fs: dict[str, float] = {}
+        self.spectra = {
+            s: foxglove.Channel(f"/foxglove/spectrum/{s}", schema=SPECTRUM_SCHEMA) for s in contract.SENSORS
+        }
+        self.create_timer(1.0, self._log_spectra)
+        self.get_logger().info(
+            f"Foxglove WebSocket on ws://{v['host']}:{self.server.port}: {len(self.channels)} topics"
+            f" and {len(self.spectra)} live spectra"
+        )
+
+    def _forwarder(self, topic: str) -> Callable[[bytes], None]:
+        channel = self.channels[topic]
+        sensor = next((s for s in contract.SENSORS if topic == contract.sensor(s).name), None)
+
+        def forward(data: bytes) -> None:
+            channel.log(data, log_time=time.time_ns())
+            self.forwarded += 1
+            if sensor is not None:
+                self._keep(sensor, data)
+
+        return forward
+
+    def _keep(self, sensor: str, data: bytes) -> None:
+        """The noisy signal's last SPECTRUM_S seconds, for the live spectrum."""
+        msg = self._deserialize(data, self._AccelBlock)
+        self.fs[sensor] = float(msg.sample_rate_hz)
+        blocks = self.recent[sensor]
+        blocks.append(np.asarray(msg.accel, dtype=float))
+        keep = int(SPECTRUM_S * self.fs[sensor])
+        while sum(b.size for b in blocks) - blocks[0].size >= keep:
+            blocks.pop(0)
+
+    def _log_spectra(self) -> None:
+        for s, blocks in self.recent.items():
+            if blocks and s in self.fs:
+                f, a = amplitude_spectrum(np.concatenate(blocks), self.fs[s])
+                if f:
+                    self.spectra[s].log({"sensor_id": s, "frequency_hz": f, "amplitude": a})
+
+    def on_shutdown(self) -> None:
+        self.get_logger().info(f"{self.forwarded} messages forwarded to Foxglove")
+        super().on_shutdown()
+        self.server.stop()
+
+
+def main(args: Any = None) -> int:
+    argv = None if args is None else [sys.argv[0], *args]
+    return spin_node(FoxgloveBridge, argv, kind="scour_foxglove")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
