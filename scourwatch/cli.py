@@ -6,6 +6,7 @@ Bad input gives one line on stderr and exit status 2, never a traceback.
 from __future__ import annotations
 
 import argparse
+import difflib
 import json
 import os
 import shlex
@@ -13,11 +14,12 @@ import sys
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, NoReturn
+from typing import TYPE_CHECKING, Any, ClassVar, NoReturn
 
 from bridge_model.config import BridgeConfig, ConfigError, ScourState
 from msgs_schema.params import ParamError
 from scourwatch.bag.rosbag2 import BagError
+from scourwatch.progress import progress
 
 if TYPE_CHECKING:
     from scourwatch.launch import RunOptions, RunResult
@@ -34,7 +36,17 @@ class UsageError(Exception):
 
 
 class _Parser(argparse.ArgumentParser):
+    argv: ClassVar[list[str]] = []
+    """The command line being parsed (set by ``main``): an unknown flag is named before a missing one."""
+
     def error(self, message: str) -> NoReturn:
+        known = [s for s in self._option_string_actions if s.startswith("--")]
+        for tok in _Parser.argv:
+            flag = tok.split("=", 1)[0]
+            if flag.startswith("--") and flag not in known and self._subparsers is None:
+                near = difflib.get_close_matches(flag, known, n=1)
+                hint = f" (did you mean {near[0]}?)" if near else ""
+                raise UsageError(f"unrecognized argument {flag}{hint}", self.prog)
         raise UsageError(message, self.prog)
 
 
@@ -97,8 +109,6 @@ def cmd_modes(args: argparse.Namespace) -> int:
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
-    from tqdm import tqdm
-
     from bridge_model.fem.bridge import assemble
     from bridge_model.fem.modes import summarise
     from scour_sim_node.config import PassSpec, SimulationConfig
@@ -117,8 +127,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         raise UsageError(f"--out {out}: directory {out.parent} does not exist")
     t0 = time.perf_counter()
     p = Pass(spec, bridge=config, sim=sim)
-    with tqdm(total=p.n_samples, unit="sample", unit_scale=True, delay=1.0, file=sys.stderr,
-              desc="simulating", leave=False) as bar:  # fmt: skip
+    with progress(p.n_samples, "simulating", "samples", unit_scale=True, delay=1.0, leave=False) as bar:
         r = p.run(progress=bar.update, block_size=4096)
     wall = time.perf_counter() - t0
     r.save_npz(str(out))
@@ -151,7 +160,7 @@ def cmd_soak(args: argparse.Namespace) -> int:
     restarted, every published message in the bag; with --scour, the scour located in time."""
     from scourwatch.soak import parse_seeds, run_soak, scour_event, soak_scenario
 
-    _check_domain(args.domain_id)
+    _domain(args, 43)
     out = Path(args.out)
     if out.exists() and any(out.iterdir()):
         raise UsageError(f"--out {out}: exists and is not empty")
@@ -188,19 +197,17 @@ def cmd_soak(args: argparse.Namespace) -> int:
 
 
 def _soak_sweep(args: argparse.Namespace, seeds: list[int], out: Path) -> int:
-    from tqdm import tqdm
-
     from scourwatch.soak import soak_sweep
 
     print(f"scourwatch soak: {len(seeds)} seeds × {args.passes} passes, {args.workers} worker(s), in {out}")
-    with tqdm(total=len(seeds), desc="soaks", unit="soak", file=sys.stderr) as bar:
+    with progress(len(seeds), "soaks", "soaks") as bar:
 
-        def progress(r: Any) -> None:
+        def on_soak(r: Any) -> None:
             bar.update(1)
             if r.problems:
-                tqdm.write(f"seed {r.seed}: FAIL: {'; '.join(r.problems)}", file=sys.stderr)
+                bar.write(f"seed {r.seed}: FAIL: {'; '.join(r.problems)}")
 
-        reports = soak_sweep(seeds, args.passes, out, args.workers, args.scour, progress=progress)
+        reports = soak_sweep(seeds, args.passes, out, args.workers, args.scour, progress=on_soak)
     failed = [r.seed for r in reports if r.problems]
     print(f"{len(reports) - len(failed)}/{len(reports)} soaks passed; wrote {out / 'summary.md'}")
     return 1 if failed else 0
@@ -209,6 +216,23 @@ def _soak_sweep(args: argparse.Namespace, seeds: list[int], out: Path) -> int:
 def _check_domain(domain_id: int) -> None:
     if not 0 <= domain_id <= 101:
         raise UsageError(f"--domain-id {domain_id}: must be 0–101")
+
+
+def _domain(args: argparse.Namespace, fallback: int) -> int:
+    """``--domain-id``, else ``ROS_DOMAIN_ID`` from the environment, else ``fallback``; checked."""
+    if args.domain_id is None:
+        raw = os.environ.get("ROS_DOMAIN_ID", "").strip()
+        if raw:
+            try:
+                args.domain_id = int(raw)
+            except ValueError:
+                raise UsageError(f"ROS_DOMAIN_ID={raw!r}: not an integer") from None
+            if not 0 <= args.domain_id <= 101:
+                raise UsageError(f"ROS_DOMAIN_ID={raw}: must be 0–101")
+        else:
+            args.domain_id = fallback
+    _check_domain(args.domain_id)
+    return int(args.domain_id)
 
 
 def _event_printer(command: str) -> Callable[[str], None]:
@@ -224,6 +248,11 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     scenario = Scenario.from_yaml(args.scenario)  # validated before anything starts
     options = _run_options(args)
+    if args.print_commands:
+        from scourwatch.launch import by_hand_script
+
+        print(by_hand_script(options))
+        return 0
     print(
         f"scourwatch run: {len(scenario.passes)} passes, baseline {scenario.baseline_passes}, "
         f"domain {args.domain_id}, logs in {args.log_dir}",
@@ -240,6 +269,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     if args.alerts_json:
         Path(args.alerts_json).write_text(json.dumps([a.to_json() for a in result.alerts], indent=1))
     bad = [p for p, w in sorted(result.windows.items()) if not w["ok"]]
+    if result.interrupted:
+        return _run_status(result, args.log_dir)
     print(
         f"done in {result.wall_s:.1f} s: {len(result.windows)}/{len(scenario.passes)} passes processed, "
         f"{len(result.alerts)} alert(s)"
@@ -261,7 +292,7 @@ def _run_options(args: argparse.Namespace) -> RunOptions:
         raise UsageError(f"--params {params}: no such file")
     if params is not None:
         validate_params_file(params)  # before anything starts: no node dies of it, no partial bag
-    _check_domain(args.domain_id)
+    _domain(args, 42)
     if not 0 <= args.max_restarts <= 100:
         raise UsageError(f"--max-restarts {args.max_restarts}: must be 0–100")
     bag = Path(args.bag) if args.bag else None
@@ -280,7 +311,21 @@ def _run_options(args: argparse.Namespace) -> RunOptions:
         Path(args.scenario), params, args.domain_id, Path(args.log_dir),
         Path(args.stats_dir) if args.stats_dir else None, args.timeout, bag=bag, replay=replay,
         rate=args.rate, max_restarts=args.max_restarts, wrappers=wrappers,
+        foxglove=_host_port(args.foxglove) if args.foxglove else None,
     )  # fmt: skip
+
+
+def _host_port(text: str) -> tuple[str, int]:
+    """``HOST:PORT``, ``HOST`` or ``:PORT`` (defaults 127.0.0.1 and 8765), checked."""
+    host, sep, port = text.rpartition(":") if ":" in text else (text, "", "")
+    host = host or "127.0.0.1"
+    try:
+        number = int(port) if sep and port else 8765
+    except ValueError:
+        raise UsageError(f"--foxglove {text}: port {port!r} is not a number") from None
+    if not 0 <= number <= 65535:
+        raise UsageError(f"--foxglove {text}: port must be 0–65535")
+    return host, number
 
 
 def _run_status(result: RunResult, log_dir: str) -> int:
@@ -424,14 +469,22 @@ def _add_run(sub: Any) -> None:
         help="restart a sensor or the locator that dies up to N times (back-off 0.5 s × 2^attempt)",
     )  # fmt: skip
     p.add_argument(
-        "--domain-id", type=int, default=42, help="ROS_DOMAIN_ID (default 42); DDS stays on localhost"
+        "--domain-id", type=int, help="DDS domain (default: $ROS_DOMAIN_ID, else 42); DDS stays on localhost"
     )
+    p.add_argument(
+        "--print-commands", action="store_true",
+        help="print the shell commands that start each node by hand (same seeds, same result) and exit",
+    )  # fmt: skip
     p.add_argument("--log-dir", default="out/logs", help="where each node's log goes (default out/logs)")
     p.add_argument("--stats-dir", help="nodes write their message counts here")
     p.add_argument("--timeout", type=float, help="give up after this many seconds")
     p.add_argument("--bag", metavar="DIR", help="record every topic to this rosbag2 (MCAP) folder")
     p.add_argument("--replay", metavar="BAG", help="feed the raw sensor topics of BAG instead of simulating")
     p.add_argument("--rate", type=float, default=1.0, help="replay time scale (with --replay; 0 = flat out)")
+    p.add_argument(
+        "--foxglove", nargs="?", const="127.0.0.1:8765", metavar="HOST:PORT",
+        help="serve the topics live to Foxglove's WebSocket (default 127.0.0.1:8765; loopback unless told)",
+    )  # fmt: skip
     p.set_defaults(func=cmd_run)
 
 
@@ -445,7 +498,7 @@ def _add_soak(sub: Any) -> None:
     p.add_argument("--scour", action="store_true", help="scour appears half-way (support by seed, 0.5–2 m)")
     p.add_argument("--workers", type=int, default=1, help="soaks run at once in a sweep (default 1)")
     p.add_argument("--out", default="out/soak", help="scenario, logs, stats, bag and soak.json go here")
-    p.add_argument("--domain-id", type=int, default=43)
+    p.add_argument("--domain-id", type=int, help="DDS domain (default: $ROS_DOMAIN_ID, else 43)")
     p.set_defaults(func=cmd_soak)
 
 
@@ -490,6 +543,78 @@ def _add_plot(sub: Any) -> None:
     p.set_defaults(func=cmd_plot)
 
 
+def cmd_echo(args: argparse.Namespace) -> int:
+    """Print a contract topic's messages as YAML (its QoS: a late subscriber gets latched alerts)."""
+    from scourwatch.echo import contract_topic, echo
+
+    try:
+        contract_topic(args.topic)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    if args.count is not None and args.count < 1:
+        raise UsageError(f"--count {args.count}: must be ≥ 1")
+    if args.timeout is not None and not args.timeout > 0:
+        raise UsageError(f"--timeout {args.timeout}: must be > 0")
+    got = echo(
+        args.topic, _domain(args, 42), args.count, args.timeout, arrays=not args.no_arr,
+        out=lambda text: print(text, flush=True),
+    )  # fmt: skip
+    if args.count is not None and got < args.count:
+        print(
+            f"scourwatch echo: {got}/{args.count} message(s) on {args.topic} before the timeout",
+            file=sys.stderr,
+        )
+        return 1
+    return 0
+
+
+def cmd_topics(args: argparse.Namespace) -> int:
+    """Topics on the domain: types, publishers, subscribers, rates heard (like ros2 topic list -v)."""
+    from scourwatch.echo import topics
+
+    if not args.listen > 0:
+        raise UsageError(f"--listen {args.listen}: must be > 0")
+    found = topics(_domain(args, 42), args.listen)
+    if not found:
+        print(f"no topics heard on domain {args.domain_id} in {args.listen:g} s", file=sys.stderr)
+        return 1
+    width = max(len(t.name) for t in found)
+    for t in found:
+        rate = "" if t.rate_hz != t.rate_hz else f"{t.rate_hz:8.1f} Hz"
+        print(f"{t.name:<{width}}  {', '.join(t.types):<40} {t.publishers} pub {t.subscribers} sub {rate}")
+    return 0
+
+
+def cmd_env(args: argparse.Namespace) -> int:
+    """The exports that keep a user's own rclpy process on this host, as the graph's nodes are."""
+    from scourwatch.launch import shell_exports
+
+    print('# eval "$(scourwatch env)": your own rclpy process then stays on loopback, on this domain')
+    print("\n".join(shell_exports(_domain(args, 42))))
+    return 0
+
+
+def _add_ros_tools(sub: Any) -> None:
+    p = sub.add_parser(
+        "echo", help="print a topic's messages as YAML (the contract's QoS), like ros2 topic echo"
+    )
+    p.add_argument("topic", help="a topic of the contract, e.g. /scour/alerts")
+    p.add_argument(
+        "--count", type=int, metavar="N", help="exit after N messages (exit 1 if fewer by --timeout)"
+    )
+    p.add_argument("--timeout", type=float, metavar="S", help="give up after S seconds")
+    p.add_argument("--no-arr", action="store_true", help="print arrays as their length (sample blocks)")
+    p.add_argument("--domain-id", type=int, help="DDS domain (default: $ROS_DOMAIN_ID, else 42)")
+    p.set_defaults(func=cmd_echo)
+    p = sub.add_parser("topics", help="topics on the domain: types, publishers, subscribers, rates")
+    p.add_argument("--listen", type=float, default=3.0, metavar="S", help="listen this long (default 3 s)")
+    p.add_argument("--domain-id", type=int, help="DDS domain (default: $ROS_DOMAIN_ID, else 42)")
+    p.set_defaults(func=cmd_topics)
+    p = sub.add_parser("env", help="the exports that keep your own rclpy process on loopback")
+    p.add_argument("--domain-id", type=int, help="DDS domain (default: $ROS_DOMAIN_ID, else 42)")
+    p.set_defaults(func=cmd_env)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="scourwatch", description="Locate bridge scour from vehicle-induced vibration.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -500,11 +625,13 @@ def build_parser() -> argparse.ArgumentParser:
     _add_bag(sub)
     _add_study(sub)
     _add_plot(sub)
+    _add_ros_tools(sub)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
+    _Parser.argv = list(sys.argv[1:] if argv is None else argv)
     try:
         args = parser.parse_args(argv)
         func: Callable[[argparse.Namespace], int] = args.func

@@ -1,0 +1,187 @@
+"""Issue 16: the committed sample bag cannot go stale, and the graph started by hand (the README's
+quick start: `scourwatch run --print-commands`) gives the alert `scourwatch run` recorded in it.
+
+One chain of equalities on the sample scenario: recorded by `make sample-bag` (`scourwatch run`)
+== replayed through the graph from the bag's raw topics == started node by node from a shell.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shlex
+import signal
+import socket
+import struct
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+pytest.importorskip("rclpy", reason="ROS 2 (make install) is needed for graph tests")
+pytest.importorskip("scour_msgs", reason="scour_msgs is built by make install")
+
+from msgs_schema.records import Alert
+from scourwatch.bag.rosbag2 import decoded
+
+ROOT = Path(__file__).resolve().parents[1]
+SAMPLE = ROOT / "bags" / "sample"
+SCENARIO = ROOT / "bags" / "sample_scenario.yaml"
+PARAMS = ROOT / "bags" / "sample_params.yaml"
+SCOURWATCH = [sys.executable, "-m", "scourwatch"]
+_DOMAIN = [85 + os.getpid() % 10]
+
+
+def domain() -> str:
+    _DOMAIN[0] += 1
+    return str(_DOMAIN[0] % 100 + 1)
+
+
+def recorded_alerts() -> list[Alert]:
+    return [Alert.from_msg(m) for _, m in decoded(SAMPLE, ["/scour/alerts"])]
+
+
+def same_alerts(got: list[Alert], want: list[Alert]) -> None:
+    assert [(a.pass_id, a.location, a.supports) for a in got] == [
+        (a.pass_id, a.location, a.supports) for a in want
+    ]
+    for x, y in zip(got, want, strict=True):
+        assert x.sensors_used == y.sensors_used
+        assert x.confidence == pytest.approx(y.confidence, abs=1e-9)
+        for s, d in y.depths_m.items():
+            assert x.depths_m[s] == pytest.approx(d, rel=1e-9)
+        for mode, v in y.shifts_percent.items():
+            assert x.shifts_percent[mode] == pytest.approx(v, rel=1e-9, abs=1e-12)
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def _foxglove_client(port: int, got: dict, deadline_s: float = 240.0) -> None:
+    """Connect (retrying until the server is up), note the advertised topics, subscribe to the
+    alerts, keep the first message's CDR payload."""
+    from websockets.sync.client import connect
+
+    end = time.monotonic() + deadline_s
+    while time.monotonic() < end:
+        try:
+            ws = connect(f"ws://127.0.0.1:{port}", subprotocols=["foxglove.sdk.v1", "foxglove.websocket.v1"])
+            break
+        except OSError:
+            time.sleep(0.2)
+    else:
+        return
+    with ws:
+        channels: dict[int, str] = {}
+        while time.monotonic() < end:
+            try:
+                m = ws.recv(timeout=1.0)
+            except TimeoutError:
+                continue
+            if isinstance(m, str):
+                d = json.loads(m)
+                if d.get("op") == "advertise":
+                    fresh = {c["id"]: c["topic"] for c in d["channels"]}
+                    channels.update(fresh)
+                    got["advertised"] = sorted(channels.values())
+                    for cid, topic in fresh.items():
+                        if topic == "/scour/alerts":
+                            ws.send(
+                                json.dumps(
+                                    {"op": "subscribe", "subscriptions": [{"id": 1, "channelId": cid}]}
+                                )
+                            )
+            elif m[0] == 1:  # message data: opcode, subscription id (u32), log time (u64), payload
+                sub, _ = struct.unpack_from("<IQ", m, 1)
+                if sub == 1:
+                    got["alert_cdr"] = bytes(m[13:])
+                    return
+
+
+def test_the_committed_sample_bag_replays_to_its_alert_and_foxglove_sees_it_live(tmp_path):
+    """The committed sample's recorded alert equals its replay's; during that replay a Foxglove
+    WebSocket client connected to `--foxglove` sees every recorded topic of the contract
+    advertised and receives the alert (CDR, decoded here as scour_msgs/ScourAlert)."""
+    from rclpy.serialization import deserialize_message
+    from scour_msgs.msg import ScourAlert
+
+    from msgs_schema import contract
+
+    want = recorded_alerts()
+    assert want, "the sample bag records no alert (make sample-bag)"
+    assert want[-1].supports == ["pier"]  # the sample scenario scours the pier by 5 m
+    out = tmp_path / "replayed.json"
+    port = _free_port()
+    got: dict = {}
+    client = threading.Thread(target=_foxglove_client, args=(port, got), daemon=True)
+    client.start()
+    cmd = [*SCOURWATCH, "run", "--scenario", str(SCENARIO), "--params", str(PARAMS), "--replay", str(SAMPLE),
+           "--rate", "10", "--alerts-json", str(out), "--domain-id", domain(), "--timeout", "120",
+           "--log-dir", str(tmp_path / "logs"), "--foxglove", f"127.0.0.1:{port}"]  # fmt: skip
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
+    same_alerts([Alert.from_json(a) for a in json.loads(out.read_text())], want)
+    client.join(timeout=30)
+    assert got.get("advertised") == sorted(t.name for t in contract.all_topics() if t.recorded)
+    assert "alert_cdr" in got, (tmp_path / "logs" / "scour_foxglove.log").read_text()
+    same_alerts([Alert.from_msg(deserialize_message(got["alert_cdr"], ScourAlert))], want[:1])
+
+
+def test_the_graph_started_by_hand_gives_the_alert_scourwatch_run_recorded(tmp_path):
+    d = domain()
+    script = subprocess.run(
+        [*SCOURWATCH, "run", "--scenario", str(SCENARIO), "--params", str(PARAMS), "--domain-id", d,
+         "--log-dir", str(tmp_path / "logs"), "--print-commands"],
+        capture_output=True, text=True, timeout=120, check=True,
+    ).stdout  # fmt: skip
+    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}"}
+    procs: dict[str, subprocess.Popen] = {}
+    name = ""
+    for line in script.splitlines():
+        if line.startswith("export "):
+            key, _, value = line[len("export ") :].partition("=")
+            env[key] = shlex.split(value)[0] if value else ""
+        elif line.startswith("# "):
+            name = line[2:].strip()
+        elif line.strip() and line != "wait":
+            assert line.endswith(" &")
+            log = (tmp_path / f"{name}.log").open("w")
+            argv = shlex.split(line[:-2])
+            procs[name] = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, env=env)
+    assert set(procs) == {"scour_sensor_S1", "scour_sensor_S2", "scour_sensor_S3", "scour_sensor_S4",
+                          "scour_locator", "scour_sim"}  # fmt: skip
+    assert list(procs)[-1] == "scour_sim"  # producers last
+    try:
+        assert procs["scour_sim"].wait(timeout=240) == 0, (tmp_path / "scour_sim.log").read_text()
+        want = recorded_alerts()
+        echo = subprocess.run(
+            [*SCOURWATCH, "echo", "/scour/alerts", "--count", str(len(want)), "--timeout", "120",
+             "--domain-id", d],
+            capture_output=True, text=True, timeout=200, env=env,
+        )  # fmt: skip
+        assert echo.returncode == 0, echo.stderr + (tmp_path / "scour_locator.log").read_text()
+    finally:
+        for p in procs.values():
+            if p.poll() is None:
+                p.send_signal(signal.SIGINT)
+        deadline = time.monotonic() + 30
+        for p in procs.values():
+            try:
+                p.wait(timeout=max(0.1, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                p.kill()
+    docs = [doc for doc in yaml.safe_load_all(echo.stdout) if doc]
+
+    class Msg:  # the echoed YAML read back as the message's attributes
+        def __init__(self, d: dict) -> None:
+            for k, v in d.items():
+                setattr(self, k, Msg(v) if isinstance(v, dict) else v)
+
+    same_alerts([Alert.from_msg(Msg(doc)) for doc in docs], want)
