@@ -50,6 +50,10 @@ class PassState:
 
 NEVER_HEARD_S = 10.0
 """A sensor never heard from is offline this long after the first block from any sensor."""
+STALL_S = 2.0
+"""The 1 s status timer this late means the node itself was stalled, not its inputs silent."""
+OFFLINE_LEAD_S = 2.0
+"""A silent sensor is offline only once another's data is this much signal ahead of its own."""
 
 
 class LocatorNode(ScourNode):
@@ -102,9 +106,11 @@ class LocatorNode(ScourNode):
         self.last_problem = ""
         self._started = time.monotonic()
         self.last_wall: dict[str, float] = {}
+        """Sensor → monotonic time its last block arrived."""
         self.first_wall: dict[str, float] = {}
         """Sensor → monotonic time its first block arrived in this life."""
-        """Sensor → monotonic time its last block arrived."""
+        self.newest: dict[str, tuple[int, int, float]] = {}
+        """Sensor → (pass, end sample index, sample rate) of its newest block: how far its data has got."""
         self.offline: set[str] = set()
         self.departure_reports: dict[tuple[str, int], int] = {}
         self.last_departure: dict[str, str] = {}
@@ -116,6 +122,9 @@ class LocatorNode(ScourNode):
         self._worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="decide")
         self._pending = 0
         self._worker.submit(self._warm)
+        self._last_tick = time.monotonic()
+        self._resumed = 0.0
+        """Monotonic time the node last came out of a stall (its timer late by > STALL_S)."""
         self.create_timer(1.0, self.on_timer)
 
     # -- inputs ---------------------------------------------------------------------------
@@ -133,6 +142,9 @@ class LocatorNode(ScourNode):
         self.took_block(contract.sensor(s).name)
         self.last_wall[s] = time.monotonic()
         self.first_wall.setdefault(s, self.last_wall[s])
+        end = (int(msg.pass_id), int(msg.first_index) + len(msg.accel), float(msg.sample_rate_hz))
+        if s not in self.newest or end[:2] > self.newest[s][:2]:
+            self.newest[s] = end
         if s in self.offline:
             self.offline.discard(s)
             self._note(f"{s} back online")
@@ -345,26 +357,53 @@ class LocatorNode(ScourNode):
 
     def on_timer(self) -> None:
         now = time.monotonic()
+        if now - self._last_tick > STALL_S:
+            # This node was stalled (the decision thread held the interpreter, or the machine is
+            # loaded): its inputs have been waiting in the queues, not missing. Silence counts
+            # from now, so no sensor is timed out and no pass cut short for the node's own delay.
+            self._resumed = now
+        self._last_tick = now
+
+        def since(t: float) -> float:
+            return now - max(t, self._resumed)
+
         # A sensor silent while another one talks is offline; the graph then decides without it.
-        talking = [s for s, t in self.last_wall.items() if now - t < self.offline_after_s]
+        talking = [s for s, t in self.last_wall.items() if since(t) < self.offline_after_s]
         if talking:
             first = min(self.first_wall.values())
             for s in contract.SENSORS:
                 heard = s in self.last_wall
                 # Never heard: since the first block from anyone, and at least NEVER_HEARD_S (a sensor
                 # whose output waits for discovery to match must not be taken for a lost one).
-                silent = now - self.last_wall[s] if heard else now - first
+                silent = since(self.last_wall[s]) if heard else since(first)
                 limit = self.offline_after_s if heard else max(self.offline_after_s, NEVER_HEARD_S)
-                if s not in self.offline and silent > limit:
+                # Silence alone is not loss: while this node is busy deciding a pass, every
+                # sensor's blocks wait in its queues, and the first one taken afterwards would make
+                # the rest look silent. A heard sensor is lost only once another's data has moved
+                # on past its own (by more than OFFLINE_LEAD_S of signal).
+                if s not in self.offline and silent > limit and (not heard or self._left_behind(s, talking)):
                     self.offline.add(s)
                     age = f"no data for {silent:.1f} s" if heard else f"no data in {silent:.1f} s since start"
                     self._note(f"{s} offline ({age}); locating with {', '.join(self.online())}")
         # A pass that no block has reached for offline_after_s is over as it stands (its last
         # departure never seen, or its sensors gone): decide it now rather than wait forever.
         for pid, st in list(self.passes.items()):
-            if not st.done and st.buffers and now - st.last_wall > self.offline_after_s:
+            if not st.done and st.buffers and since(st.last_wall) > self.offline_after_s:
                 self._try_process(pid, st, final=True)
         self._publish_status()
+
+    def _left_behind(self, s: str, talking: list[str]) -> bool:
+        """Some talking sensor's data is ahead of ``s``'s by more than OFFLINE_LEAD_S (pass, sample)."""
+        if s not in self.newest:
+            return True
+        ps, ends, fs = self.newest[s]
+        for o in talking:
+            if o != s and o in self.newest:
+                po, endo, _ = self.newest[o]
+                lead = endo - ends if po == ps else endo  # into a later pass: its own samples there
+                if po >= ps and lead > OFFLINE_LEAD_S * fs:
+                    return True
+        return False
 
     def _publish_status(self) -> None:
         now = time.monotonic()

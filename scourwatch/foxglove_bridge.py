@@ -52,7 +52,27 @@ class FoxgloveBridge(ScourNode):
         v = params.declare(self, "scour_foxglove")
         import foxglove
 
-        self.server = foxglove.start_server(name="scourwatch", host=v["host"], port=v["port"])
+        self.latched: dict[str, list[bytes]] = {
+            t.name: [] for t in bridged_topics() if t.qos.durability == "transient_local"
+        }
+        """The last messages of each transient-local topic (alerts, departures, truth, diagnostics):
+        Foxglove channels do not latch, so the first client to subscribe gets them again."""
+        self.subscribers: dict[str, int] = {}
+        bridge = self
+
+        class Latch(foxglove.ServerListener):  # type: ignore[misc]
+            def on_subscribe(self, client: Any, channel: Any) -> None:
+                bridge.subscribers[channel.topic] = bridge.subscribers.get(channel.topic, 0) + 1
+                if bridge.subscribers[channel.topic] == 1:
+                    for data in list(bridge.latched.get(channel.topic, [])):
+                        bridge.channels[channel.topic].log(data, log_time=time.time_ns())
+
+            def on_unsubscribe(self, client: Any, channel: Any) -> None:
+                bridge.subscribers[channel.topic] = max(0, bridge.subscribers.get(channel.topic, 0) - 1)
+
+        self.server = foxglove.start_server(
+            name="scourwatch", host=v["host"], port=v["port"], server_listener=Latch()
+        )
         self.channels: dict[str, Any] = {}
         self.forwarded = 0
         for t in bridged_topics():
@@ -80,7 +100,12 @@ class FoxgloveBridge(ScourNode):
         channel = self.channels[topic]
         sensor = next((s for s in contract.SENSORS if topic == contract.sensor(s).name), None)
 
+        latched = self.latched.get(topic)
+
         def forward(data: bytes) -> None:
+            if latched is not None:
+                latched.append(bytes(data))
+                del latched[:-100]
             channel.log(data, log_time=time.time_ns())
             self.forwarded += 1
             if sensor is not None:

@@ -74,10 +74,12 @@ def _foxglove_client(port: int, got: dict, deadline_s: float = 240.0) -> None:
         try:
             ws = connect(f"ws://127.0.0.1:{port}", subprotocols=["foxglove.sdk.v1", "foxglove.websocket.v1"])
             break
-        except OSError:
+        except Exception as exc:  # not up yet (refused), or up but not yet answering the handshake
+            got["connect_error"] = repr(exc)
             time.sleep(0.2)
     else:
         return
+    got["connected_at"] = time.monotonic()
     with ws:
         channels: dict[int, str] = {}
         while time.monotonic() < end:
@@ -85,6 +87,9 @@ def _foxglove_client(port: int, got: dict, deadline_s: float = 240.0) -> None:
                 m = ws.recv(timeout=1.0)
             except TimeoutError:
                 continue
+            except Exception as exc:  # the server went away (the run ended) before an alert came
+                got["recv_error"] = repr(exc)
+                return
             if isinstance(m, str):
                 d = json.loads(m)
                 if d.get("op") == "advertise":
@@ -105,32 +110,44 @@ def _foxglove_client(port: int, got: dict, deadline_s: float = 240.0) -> None:
                     return
 
 
-def test_the_committed_sample_bag_replays_to_its_alert_and_foxglove_sees_it_live(tmp_path):
-    """The committed sample's recorded alert equals its replay's; during that replay a Foxglove
-    WebSocket client connected to `--foxglove` sees every recorded topic of the contract
-    advertised and receives the alert (CDR, decoded here as scour_msgs/ScourAlert)."""
+def _replay_sample(tmp_path: Path, rate: str, *extra: str) -> list[Alert]:
+    out = tmp_path / "replayed.json"
+    cmd = [*SCOURWATCH, "run", "--scenario", str(SCENARIO), "--params", str(PARAMS), "--replay", str(SAMPLE),
+           "--rate", rate, "--alerts-json", str(out), "--domain-id", domain(), "--timeout", "180",
+           "--log-dir", str(tmp_path / "logs"), *extra]  # fmt: skip
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
+    return [Alert.from_json(a) for a in json.loads(out.read_text())]
+
+
+def test_the_committed_sample_bag_replays_to_the_alert_recorded_in_it(tmp_path):
+    want = recorded_alerts()
+    assert want, "the sample bag records no alert (make sample-bag)"
+    assert want[-1].supports == ["pier"]  # the sample scenario scours the pier by 5 m
+    same_alerts(_replay_sample(tmp_path, "10"), want)
+
+
+def test_foxglove_sees_every_topic_and_receives_the_alert_live(tmp_path):
+    """During a replay of the sample (at twice its pace), a Foxglove WebSocket client connected to
+    `--foxglove` sees every recorded topic of the contract (and the live spectra) advertised and
+    receives the alert (CDR, decoded here as scour_msgs/ScourAlert)."""
     from rclpy.serialization import deserialize_message
     from scour_msgs.msg import ScourAlert
 
     from msgs_schema import contract
 
     want = recorded_alerts()
-    assert want, "the sample bag records no alert (make sample-bag)"
-    assert want[-1].supports == ["pier"]  # the sample scenario scours the pier by 5 m
-    out = tmp_path / "replayed.json"
     port = _free_port()
     got: dict = {}
     client = threading.Thread(target=_foxglove_client, args=(port, got), daemon=True)
     client.start()
-    cmd = [*SCOURWATCH, "run", "--scenario", str(SCENARIO), "--params", str(PARAMS), "--replay", str(SAMPLE),
-           "--rate", "10", "--alerts-json", str(out), "--domain-id", domain(), "--timeout", "120",
-           "--log-dir", str(tmp_path / "logs"), "--foxglove", f"127.0.0.1:{port}"]  # fmt: skip
-    r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
-    assert r.returncode == 0, r.stdout + r.stderr
-    same_alerts([Alert.from_json(a) for a in json.loads(out.read_text())], want)
+    same_alerts(_replay_sample(tmp_path, "2", "--foxglove", f"127.0.0.1:{port}"), want)
     client.join(timeout=30)
-    assert got.get("advertised") == sorted(t.name for t in contract.all_topics() if t.recorded)
-    assert "alert_cdr" in got, (tmp_path / "logs" / "scour_foxglove.log").read_text()
+    spectra = [f"/foxglove/spectrum/{s}" for s in contract.SENSORS]
+    assert got.get("advertised") == sorted([t.name for t in contract.all_topics() if t.recorded] + spectra), (
+        got
+    )
+    assert "alert_cdr" in got, {k: v for k, v in got.items() if k != "advertised"}
     same_alerts([Alert.from_msg(deserialize_message(got["alert_cdr"], ScourAlert))], want[:1])
 
 
