@@ -9,7 +9,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export ROS_DOMAIN_ID ?= 42
 export MPLBACKEND ?= Agg
 
-.PHONY: install test test-net test-load demo lint bench study soak soak-sweep sample-bag clean
+.PHONY: install test test-net test-load test-colcon demo lint bench study soak soak-sweep sample-bag clean
 
 install: $(STAMP)
 	@$(PY) -m scour_ros.build_interfaces
@@ -32,6 +32,10 @@ test-net: install
 # Issue 18's load test: 60 passes with the sim asked for 1000× real time, nothing lost (≈ 1.5 min).
 test-load: install
 	$(PY) -m pytest -q -m load tests/test_load.py
+
+# Issue 16: the repository as a colcon workspace (scour_msgs + scourwatch_ros), nodes run from install/.
+test-colcon: install
+	$(PY) -m pytest -q -m colcon tests/test_colcon.py
 
 lint: install
 	$(VENV)/bin/ruff check .
