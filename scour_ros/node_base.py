@@ -16,6 +16,9 @@ from msgs_schema import contract
 from scour_ros.flow import FlowReporter
 from scour_ros.runtime import diagnostic_array, qos_profile
 
+LIVE_VIEW_NODES = ("scour_foxglove",)
+"""Nodes that only watch (the Foxglove bridge): producers neither wait for them nor count them."""
+
 
 class ScourNode(Node):
     """Counts every message it publishes per topic, so a run can prove published = recorded."""
@@ -41,6 +44,18 @@ class ScourNode(Node):
             contract.DIAGNOSTICS.name,
             qos_profile(contract.DIAGNOSTICS.qos),
         )
+
+    def graph_readers(self, topic: str) -> int:
+        """Subscriptions on ``topic`` that the graph waits for: every one but a live view's
+        (``LIVE_VIEW_NODES``), which may join late and must not hold the data back, nor count for
+        a reader that has not come yet."""
+        return self.graph_subscriptions(topic)[0]
+
+    def graph_subscriptions(self, topic: str) -> tuple[int, int]:
+        """(graph readers, live views) subscribed to ``topic``, as discovery knows them."""
+        infos = self.get_subscriptions_info_by_topic(topic)
+        views = sum(1 for i in infos if i.node_name.startswith(LIVE_VIEW_NODES))
+        return len(infos) - views, views
 
     def took_block(self, topic: str) -> None:
         """Count one sample block taken from ``topic`` (reported for the producers' back-pressure)."""

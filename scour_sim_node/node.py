@@ -79,7 +79,7 @@ class ScourSimNode(ScourNode):
         need += [(contract.departure(s).name, self.n_sub) for s in self.sensors]
         t0 = time.monotonic()
         while True:
-            missing = [t for t, n in need if self.count_subscribers(t) < n]
+            missing = [t for t, n in need if self.graph_readers(t) < n]
             if not missing:
                 return
             if time.monotonic() - t0 > self.wait_s:

@@ -148,8 +148,11 @@ def node_commands(
 
     out = []
     # Every producer holds its output until all its readers are up: the graph's consumer (sensors
-    # for raw topics, the locator for theirs), plus the recorder and the Foxglove bridge if asked.
-    readers = 1 + (bag is not None) + (foxglove is not None)
+    # for raw topics, the locator for theirs), plus the recorder if asked. Not the Foxglove bridge
+    # (ScourNode.graph_readers leaves it out): a live view that joins late misses the start and
+    # re-serves the latched topics, while a sensor holding its output for it made the locator take
+    # the sensor for lost.
+    readers = 1 + (bag is not None)
     if foxglove is not None:
         host, port = foxglove
         out.append(

@@ -142,10 +142,11 @@ class SensorNode(ScourNode):
         if self._held is not None:
             self._held.append((pub, copy.deepcopy(msg)))  # on_block reuses its message object
             waited = time.monotonic() - self._started
-            if (
-                self.pub.get_subscription_count() < self.need_subscribers
-                and waited < self.wait_for_subscribers_s
-            ):
+            # Matched readers, less any live view known to the graph (it must not stand in for
+            # the locator or the recorder that have not matched yet).
+            known, views = self.graph_subscriptions(self.pub.topic_name)
+            readers = min(self.pub.get_subscription_count() - views, known)
+            if readers < self.need_subscribers and waited < self.wait_for_subscribers_s:
                 return
             if waited >= self.wait_for_subscribers_s:
                 self.get_logger().warning(f"publishing without every subscriber after {waited:.1f} s")

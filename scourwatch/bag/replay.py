@@ -81,9 +81,9 @@ class Replayer(ScourNode):
             return
         self.get_logger().info(f"waiting for {need} subscriber(s) on each of {len(self.pubs)} topics")
         t0 = time.monotonic()
-        while any(self.count_subscribers(t) < need for t in self.pubs):
+        while any(self.graph_readers(t) < need for t in self.pubs):
             if time.monotonic() - t0 > self.opt.wait:
-                missing = next(t for t in self.pubs if self.count_subscribers(t) < need)
+                missing = next(t for t in self.pubs if self.graph_readers(t) < need)
                 self.get_logger().warning(
                     f"no subscriber on {missing} after {self.opt.wait:g} s; replaying anyway"
                 )
