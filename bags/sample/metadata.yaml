@@ -2,10 +2,10 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 35999379499
+    nanoseconds: 18999436244
   starting_time:
-    nanoseconds_since_epoch: 1797426001018079996
-  message_count: 1907
+    nanoseconds_since_epoch: 1797434377518510018
+  message_count: 1831
   topics_with_message_count:
   - topic_metadata:
       name: /clock
@@ -116,7 +116,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
-    message_count: 161
+    message_count: 85
   - topic_metadata:
       name: /bridge/raw/S1
       type: scour_msgs/msg/AccelBlock
@@ -388,9 +388,9 @@ rosbag2_bagfile_information:
   files:
   - path: sample_0.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797426001018079996
+      nanoseconds_since_epoch: 1797434377518510018
     duration:
-      nanoseconds: 35999379499
-    message_count: 1907
+      nanoseconds: 18999436244
+    message_count: 1831
   custom_data: {}
   ros_distro: jazzy
