@@ -15,6 +15,7 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, TypeVar
 
+import numpy as np
 import yaml
 
 from bridge_model.names import SUPPORTS
@@ -138,6 +139,58 @@ class Mesh:
         positive(self, "element_m")
 
 
+SOIL_PROFILES: tuple[str, ...] = ("original", "rebased")
+"""Post-scour soil conventions (SPEC §9): the remaining springs keep k·z from the original ground,
+or are re-based to k·(z − d) from the scoured bed (the effective-stress argument of the API curves)."""
+
+FACTOR_RANGE: tuple[float, float] = (0.5, 2.0)
+"""Every factor of :class:`Factors` lies in this range."""
+
+
+@dataclass(frozen=True)
+class Factors:
+    """How one bridge differs from the design model of Table 1 and §2.2.
+
+    The world's truth (a scenario's ``truth:`` block, known only to the simulator) and the
+    locator's updated model (fitted to its healthy baseline) are both a design model times these.
+    The E factors scale EI and EA of their members' sections; ``mass_factor`` scales every
+    member's mass per unit length; ``soil_stiffness_factor`` every lateral and vertical spring.
+    """
+
+    soil_stiffness_factor: float = 1.0
+    deck_E_factor: float = 1.0
+    substructure_E_factor: float = 1.0
+    """Columns and piles."""
+    mass_factor: float = 1.0
+    soil_profile: str = "original"
+    """'original' or 'rebased' (:data:`SOIL_PROFILES`); the same healthy bridge either way."""
+
+    def __post_init__(self) -> None:
+        lo, hi = FACTOR_RANGE
+        for name in ("soil_stiffness_factor", "deck_E_factor", "substructure_E_factor", "mass_factor"):
+            value = number_field(getattr(self, name), name)
+            if not lo <= value <= hi:
+                raise ConfigError(f"{name} = {value:g}: must be between {lo:g} and {hi:g}")
+        if self.soil_profile not in SOIL_PROFILES:
+            raise ConfigError(f"soil_profile = {self.soil_profile!r}: choose {' or '.join(SOIL_PROFILES)}")
+
+    def E_factor(self, member: str) -> float:
+        """The E factor of a member kind ('deck', 'column' or 'pile')."""
+        return self.deck_E_factor if member == "deck" else self.substructure_E_factor
+
+    def as_dict(self) -> dict[str, float | str]:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: Any, where: str = "truth") -> Factors:
+        """A ``truth:`` block (or saved fit), every bad key or value named (``truth.mass_factor``)."""
+        try:
+            return build_dataclass(cls(), data if data is not None else {}, where)
+        except ConfigError as exc:
+            msg = str(exc)
+            raise ConfigError(msg if msg.startswith(where) else f"{where}.{msg}") from None
+
+
 @dataclass(frozen=True)
 class BridgeConfig:
     """Everything the bridge–soil FE model needs. Defaults reproduce the paper's Table 4."""
@@ -149,6 +202,11 @@ class BridgeConfig:
     mesh: Mesh = field(default_factory=Mesh)
     damping_ratio: float = 0.02
     """Rayleigh damping ratio ζ imposed on modes 1 and 2 (Eq. 3)."""
+    factors: Factors = field(default_factory=Factors)
+    """This bridge against the design model (all 1, 'original': the design model itself)."""
+
+    def with_factors(self, factors: Factors) -> BridgeConfig:
+        return dataclasses.replace(self, factors=factors)
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.damping_ratio < 1.0:
@@ -224,26 +282,28 @@ class ScourState:
         return cls(**depths)
 
     def validate_for(self, config: BridgeConfig) -> None:
-        """Raise ConfigError unless every depth removes a whole number of spring pairs."""
-        dz = config.mesh.element_m
+        """Raise ConfigError unless every depth leaves more than the lowest spring pair's spacing
+        of pile buried (0 ≤ d < pile length − Δz): any real depth, not only whole pairs."""
         pile = config.geometry.pile_length_m
+        limit = pile - config.mesh.element_m
         for name in SUPPORTS:
             depth = getattr(self, name)
-            if not is_multiple(depth, dz):
+            if depth >= limit - 1e-9:
                 raise ConfigError(
-                    f"scour {name} = {depth} m: must be a whole number of spring spacings "
-                    f"({dz} m), e.g. {math.floor(depth / dz) * dz:g} or {math.ceil(depth / dz) * dz:g}"
-                )
-            if depth >= pile - 1e-9:
-                raise ConfigError(
-                    f"scour {name} = {depth} m: at or below the {pile:g} m pile toe; "
-                    f"at least one spring pair must remain (max {pile - dz:g} m)"
+                    f"scour {name} = {depth:g} m: must be less than {limit:g} m "
+                    f"(the {pile:g} m pile less one spring spacing must stay buried)"
                 )
 
-    def pairs_removed(self, config: BridgeConfig) -> dict[str, int]:
+    def buried_fraction(self, config: BridgeConfig, support: str, depth_m: Any) -> Any:
+        """Share of each spring's tributary length (z − Δz, z] still below the scoured bed.
+
+        A spring pair entirely above the bed (z ≤ d) is removed; the pair at the scour front keeps
+        its buried fraction (z − d)/Δz of its stiffness; pairs below keep all of it. At whole
+        spring spacings this is the paper's rule (the top d/Δz pairs removed).
+        """
         self.validate_for(config)
         dz = config.mesh.element_m
-        return {s: round(getattr(self, s) / dz) for s in SUPPORTS}
+        return np.clip((np.asarray(depth_m, dtype=float) - getattr(self, support)) / dz, 0.0, 1.0)
 
 
 T = TypeVar("T")
@@ -265,6 +325,10 @@ def build_dataclass(default: T, data: Any, where: str) -> T:
         path = f"{where}.{name}" if where else name
         if dataclasses.is_dataclass(current):
             overrides[name] = build_dataclass(current, value, path)
+        elif isinstance(current, str):
+            if not isinstance(value, str):
+                raise ConfigError(f"{path} = {value!r}: must be a string")
+            overrides[name] = value
         elif isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ConfigError(f"{path} = {value!r}: must be a number")
         else:

@@ -16,11 +16,10 @@ from functools import lru_cache
 from itertools import product
 
 import numpy as np
-import scipy.sparse.linalg
 
 from bridge_model.config import BridgeConfig, ScourState
 from bridge_model.fem.bridge import assemble
-from bridge_model.fem.modes import Modes, energy_shares, label_modes
+from bridge_model.fem.modes import label_modes, lowest_modes
 from bridge_model.names import SUPPORTS
 
 LOCAL_MODE = {"lhs": "M4", "rhs": "M5", "pier": "M6"}
@@ -66,13 +65,8 @@ class ShiftModel:
 
     @lru_cache(maxsize=4096)  # noqa: B019 - one model per process, lives as long as it
     def _frequencies(self, depths: tuple[float, float, float]) -> dict[str, float]:
-        """M1–M6 of one scour state: sparse shift-invert Lanczos for the lowest 12 modes (≈ 20 ms,
-        a fifth of the dense solve; equal to it within 1e-7), labelled by kinetic-energy share."""
-        model = assemble(self.config, ScourState(*depths))
-        w2, phi = scipy.sparse.linalg.eigsh(model.K.tocsc(), k=12, M=model.M.tocsc(), sigma=0.0)
-        order = np.argsort(w2)
-        w2, phi = w2[order], phi[:, order]
-        modes = Modes(np.sqrt(w2) / (2.0 * math.pi), phi, energy_shares(model, phi))
+        """M1–M6 of one scour state (lowest 12 modes, labelled by kinetic-energy share)."""
+        modes = lowest_modes(assemble(self.config, ScourState(*depths)))
         return {name: float(modes.frequencies_hz[i]) for name, i in label_modes(modes).items()}
 
     def shifts(self, depths: tuple[float, float, float]) -> dict[str, float]:

@@ -122,9 +122,9 @@ def test_mass_matrix_total_mass():
 @pytest.mark.parametrize(
     "scour,message",
     [
-        (ScourState(pier=0.3), "whole number of spring spacings"),
-        (ScourState(lhs=15.0), "pile toe"),
-        (ScourState(rhs=22.5), "pile toe"),
+        (ScourState(lhs=14.5), "must be less than 14.5 m"),
+        (ScourState(lhs=15.0), "must be less than 14.5 m"),
+        (ScourState(rhs=22.5), "must be less than 14.5 m"),
     ],
 )
 def test_bad_scour_depth_is_a_clear_error(scour, message):
@@ -168,3 +168,98 @@ def test_mode_ordinates_at_the_sensor_anti_nodes():
     assert ordinate("M1", "S2") == pytest.approx(1.0, abs=0.02)
     assert 0.97 <= ordinate("M5", "S3") <= 1.0
     assert ordinate("M6", "S4") == pytest.approx(0.77, abs=0.03)
+
+
+# Issue 12: scour is continuous. Two pairs of modes exchange character on the way to 6 m (a
+# veering): M3/M4 near 5.65 m at the LHS abutment (the abutment mode falls through the second deck
+# mode) and M4/M5 near 1.15 m at the RHS abutment (the RHS mode falls below the LHS one, which the
+# paper's Table 4 shows at 5 m). A shape label must then move to the neighbouring branch.
+VEERINGS = {("lhs", "M3"), ("lhs", "M4"), ("rhs", "M4"), ("rhs", "M5")}
+
+
+@pytest.mark.parametrize("support", ["lhs", "pier", "rhs"])
+def test_modes_are_continuous_and_monotone_in_scour_depth(support):
+    """Every eigenfrequency branch falls monotonically and continuously with depth (0–6 m, 0.1 m
+    steps): removing soil lowers K in the Loewner order, so each sorted eigenvalue can only fall
+    (Courant–Fischer). Each labelled mode M1–M6 follows one branch — monotone and with steps
+    below 1.5 % — except at a veering, where its label moves once to the adjacent branch."""
+    from bridge_model.fem.modes import label_modes, lowest_modes
+
+    depths = np.round(np.arange(0.0, 6.0 + 1e-9, 0.1), 6)
+    branches, labels = [], []
+    for d in depths:
+        modes = lowest_modes(assemble(CFG, ScourState(**{support: float(d)})), 12)
+        branches.append(modes.frequencies_hz[:8])
+        labels.append(label_modes(modes))
+    f = np.array(branches)
+    step = np.diff(f, axis=0)
+    assert (step <= 1e-9 * f[:-1]).all(), "a branch rose with depth"
+    assert (np.abs(step) <= 0.015 * f[:-1]).all(), "a branch jumped"
+    for mode in ("M1", "M2", "M3", "M4", "M5", "M6"):
+        index = np.array([lab[mode] for lab in labels])
+        moves = np.flatnonzero(np.diff(index))
+        if (support, mode) in VEERINGS:
+            assert moves.size == 1 and abs(int(np.diff(index)[moves[0]])) == 1, (mode, index)
+        else:
+            assert moves.size == 0, (mode, index)
+        labelled = f[np.arange(depths.size), index]
+        ok = np.ones(depths.size - 1, dtype=bool)
+        ok[moves] = False
+        assert (np.diff(labelled)[ok] <= 1e-9 * labelled[:-1][ok]).all(), mode
+    # The scour front keeps its buried fraction: DOFs fall by one pair per whole spacing passed.
+    assert assemble(CFG, ScourState(**{support: 1.3})).dof_total == 861 - 2 * 2
+    assert assemble(CFG, ScourState(**{support: 1.0})).dof_total == 861 - 2 * 2
+    assert assemble(CFG, ScourState(**{support: 0.99})).dof_total == 861 - 2 * 1
+
+
+def test_front_pair_keeps_its_buried_fraction():
+    """Between whole spacings the model interpolates: the front spring's stiffness is linear in d,
+    and 1.3 m lies between 1.0 and 1.5 m in every mode that scour at the pier moves."""
+    from bridge_model.fem.bridge import scoured_springs
+
+    mesh = build_mesh(CFG)
+    front = [s for s in scoured_springs(CFG, mesh, ScourState(pier=1.3)) if s.support == "pier"][:2]
+    full = [s for s in mesh.springs if s.support == "pier" and s.depth_m == 1.5]
+    assert [s.stiffness for s in front] == pytest.approx([0.4 * s.stiffness for s in full], rel=1e-12)
+    f = {d: summarise(assemble(CFG, ScourState(pier=d))).frequencies_hz for d in (1.0, 1.3, 1.5)}
+    for m in ("M1", "M2", "M6"):
+        assert f[1.5][m] < f[1.3][m] < f[1.0][m]
+
+
+def test_bridge_factors_scale_the_model_as_dimensional_analysis_says():
+    """Mass × c: every frequency / √c exactly (springs carry no mass); every stiffness (both E
+    factors and the soil) × c: every frequency × √c. Both soil profiles give one healthy bridge."""
+    from bridge_model.config import Factors
+
+    f0 = summarise(assemble(CFG)).frequencies_hz
+    heavy = summarise(assemble(CFG.with_factors(Factors(mass_factor=1.21)))).frequencies_hz
+    stiff = Factors(soil_stiffness_factor=1.44, deck_E_factor=1.44, substructure_E_factor=1.44)
+    stiffer = summarise(assemble(CFG.with_factors(stiff))).frequencies_hz
+    rebased = summarise(assemble(CFG.with_factors(Factors(soil_profile="rebased")))).frequencies_hz
+    for m in f0:
+        assert heavy[m] == pytest.approx(f0[m] / 1.1, rel=1e-7)  # the eigen solver's own accuracy
+        assert stiffer[m] == pytest.approx(f0[m] * 1.2, rel=1e-7)
+        assert rebased[m] == pytest.approx(f0[m], rel=1e-12)
+    # Re-based springs (k·(z − d)) are softer than the original ones (k·z) below the same bed.
+    scour = ScourState(pier=2.0)
+    orig = summarise(assemble(CFG, scour)).frequencies_hz
+    reb = summarise(assemble(CFG.with_factors(Factors(soil_profile="rebased")), scour)).frequencies_hz
+    assert reb["M6"] < orig["M6"] and reb["M1"] < orig["M1"]
+
+
+@pytest.mark.parametrize(
+    "data,needle",
+    [
+        ({"soil_stiffness_factor": 2.5}, "truth.soil_stiffness_factor = 2.5: must be between 0.5 and 2"),
+        ({"mass_factor": "heavy"}, "truth.mass_factor = 'heavy': must be a number"),
+        ({"soil_profile": "wet"}, "truth.soil_profile = 'wet': choose original or rebased"),
+        ({"deck_EI_factor": 1.0}, "truth.deck_EI_factor: unknown key"),
+        ([1, 2], "truth: expected a mapping"),
+    ],
+)
+def test_bad_truth_names_the_field(data, needle):
+    from bridge_model.config import Factors
+
+    with pytest.raises(ConfigError) as err:
+        Factors.from_dict(data)
+    assert needle in str(err.value)

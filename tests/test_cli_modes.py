@@ -40,6 +40,18 @@ def test_json_is_exactly_one_object():
     assert data["modes"]["M5"] == pytest.approx(12.5635, abs=0.002)
 
 
+def test_any_depth_between_spring_pairs(capsys):
+    """Issue 12: 1.3 m at the pier (2 pairs gone, the third at 40 % of its stiffness) lies between
+    1.0 and 1.5 m in M1 and M6, the modes pier scour moves."""
+    out = {}
+    for depth in ("1", "1.3", "1.5"):
+        assert main(["modes", "--scour", f"pier={depth}", "--json"]) == 0
+        out[depth] = json.loads(capsys.readouterr().out)
+    assert out["1.3"]["scour"]["pier"] == 1.3 and out["1.3"]["dof_total"] == 861 - 2 * 2
+    for m in ("M1", "M6"):
+        assert out["1.5"]["modes"][m] < out["1.3"]["modes"][m] < out["1"]["modes"][m]
+
+
 def test_scour_all_sets_every_support(capsys):
     assert main(["modes", "--scour", "all=5", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
@@ -59,10 +71,9 @@ def test_plots_written(tmp_path):
 @pytest.mark.parametrize(
     "args,needle",
     [
-        (["modes", "--scour", "pier=0.3"], "whole number of spring spacings"),
         (["modes", "--scour", "pier=-1"], "cannot be negative"),
-        (["modes", "--scour", "lhs=15"], "pile toe"),
-        (["modes", "--scour", "rhs=40"], "pile toe"),
+        (["modes", "--scour", "lhs=15"], "must be less than 14.5 m"),
+        (["modes", "--scour", "rhs=40"], "must be less than 14.5 m"),
         (["modes", "--scour", "pier=abc"], "is not a number"),
         (["modes", "--scour", "bridge=1"], "unknown support 'bridge'"),
         (["modes", "--scour", "pier"], "expected SUPPORT=DEPTH"),

@@ -4,7 +4,16 @@ Layout (y up, ground = pile heads at y = 0): a deck at y = H from x = 0 to 2·sp
 (LHS abutment x = 0, pier x = span, RHS abutment x = 2·span) a column from the ground up to the
 deck, rigidly framed into it, over one lumped pile line reaching y = −L_pile. One lateral and one
 vertical spring (a *pair*) sits at every pile node below the head; each spring is a 2-DOF element
-whose far end is grounded. Scour of depth d removes the top d/Δz pairs at that support.
+whose far end is grounded. Scour of depth d (any real number of metres) removes every pair whose
+tributary length (z − Δz, z] lies above the scoured bed and keeps the buried fraction (z − d)/Δz of
+the pair at the scour front (``ScourState.buried_fraction``). DOF count: each remaining spring keeps
+its grounded far end, so ``dof_total`` = 861 − 2 × (pairs removed), pairs removed = ⌊d/Δz⌋ at each
+support (the front pair stays while any of it is buried); ``dof_active`` stays 678, since grounded
+ends are eliminated.
+
+A bridge's :class:`~bridge_model.config.Factors` scale the design model: E (EI and EA) of the
+deck and of the substructure, every member's mass, every spring. With the 'rebased' soil profile
+the springs below the bed take the stiffness of depth z − d (API sand curves from the new ground).
 """
 
 from __future__ import annotations
@@ -182,14 +191,40 @@ class BridgeModel:
         return self.active % 3
 
 
+def scoured_springs(config: BridgeConfig, mesh: Mesh, scour: ScourState) -> tuple[Spring, ...]:
+    """The spring pairs that remain under ``scour``, with this bridge's stiffnesses.
+
+    Below the bed a spring keeps its design stiffness (original profile) or that of depth z − d
+    (rebased); the front pair keeps its buried fraction; everything times the soil factor.
+    """
+    f = config.factors
+    h = config.mesh.element_m
+    out: list[Spring] = []
+    for support in SUPPORTS:
+        own = [s for s in mesh.springs if s.support == support]
+        z = np.array([s.depth_m for s in own])
+        fraction = scour.buried_fraction(config, support, z)
+        d = getattr(scour, support)
+        z_soil = z - d if f.soil_profile == "rebased" else z
+        k = {
+            UX: lateral_stiffness(config.soil, np.maximum(z_soil, 0.0), h),
+            UY: vertical_stiffness(config.soil, np.maximum(z_soil, 0.0), h),
+        }
+        for n, s in enumerate(own):
+            if fraction[n] > 1e-9:
+                stiffness = float(k[s.direction][n] * fraction[n] * f.soil_stiffness_factor)
+                out.append(Spring(s.node, s.direction, stiffness, support, s.depth_m))
+    return tuple(out)
+
+
 def assemble(config: BridgeConfig, scour: ScourState | None = None) -> BridgeModel:
-    """Assemble K and M for a scour state; the top pairs at each scoured support are removed."""
+    """Assemble K and M for a scour state (any depth per support) of this bridge (its factors)."""
     scour = scour or ScourState()
-    removed = scour.pairs_removed(config)
     mesh = build_mesh(config)
     E, rho = config.material.E, config.material.rho
+    f = config.factors
     n_struct = 3 * mesh.n_nodes
-    springs = tuple(s for s in mesh.springs if round(s.depth_m / config.mesh.element_m) > removed[s.support])
+    springs = scoured_springs(config, mesh, scour)
     # Each spring is a 2-DOF element; its grounded far end gets a DOF of its own after the
     # structural ones, so the full system has the paper's 861 DOFs before elimination.
     dof_total = n_struct + len(springs)
@@ -197,9 +232,9 @@ def assemble(config: BridgeConfig, scour: ScourState | None = None) -> BridgeMod
     K_frame, M_frame = assemble_frames(
         mesh.xy,
         [(e.i, e.j) for e in mesh.elements],
-        EA=[E * s.rho_A / rho for s in sections],
-        EI=[s.EI for s in sections],
-        rho_A=[s.rho_A for s in sections],
+        EA=[E * f.E_factor(e.member) * e.section.rho_A / rho for e in mesh.elements],
+        EI=[f.E_factor(e.member) * e.section.EI for e in mesh.elements],
+        rho_A=[f.mass_factor * s.rho_A for s in sections],
         n_dof=dof_total,
     )
     near = np.array([3 * s.node + s.direction for s in springs], dtype=np.int64)
