@@ -17,6 +17,7 @@ import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import scipy.stats
 
@@ -48,6 +49,8 @@ class Score:
 class Baseline:
     samples: dict[str, list[list[float]]] = field(default_factory=dict)
     """'S1/M4' → [[frequency Hz, σ Hz], …] of the healthy windows (σ NaN: unknown)."""
+    model: dict[str, Any] | None = None
+    """The model updated to this baseline (``locator_node.update.ModelUpdate.to_json``), once fitted."""
 
     @staticmethod
     def key(sensor: str, mode: str) -> str:
@@ -67,6 +70,14 @@ class Baseline:
         if not v:
             return None
         return self._stats(v, all(math.isfinite(s) and s > 0 for _, s in v))[0] if len(v) > 1 else v[0][0]
+
+    def mean_sigma(self, sensor: str, mode: str) -> float:
+        """1σ of the baseline mean, Hz (NaN with fewer than two windows)."""
+        v = self.samples.get(self.key(sensor, mode), [])
+        if len(v) < 2:
+            return math.nan
+        _, scale2, sw, _ = self._stats(v, all(math.isfinite(s) and s > 0 for _, s in v))
+        return math.sqrt(scale2 / sw)
 
     def std(self, sensor: str, mode: str) -> float:
         """Plain sample standard deviation of the healthy frequencies, Hz (for reports)."""
@@ -122,7 +133,10 @@ class Baseline:
         """Atomically (a crash mid-write must not leave a torn baseline for the next life)."""
         path = Path(path)
         tmp = path.with_name(path.name + ".tmp")
-        tmp.write_text(json.dumps({"version": 2, "samples": self.samples}, indent=1))
+        data: dict[str, Any] = {"version": 3, "samples": self.samples}
+        if self.model is not None:
+            data["model"] = self.model
+        tmp.write_text(json.dumps(data, indent=1))
         tmp.replace(path)
 
     @classmethod
@@ -135,9 +149,12 @@ class Baseline:
                 samples[str(k)] = [
                     [float(x), math.nan] if not isinstance(x, list) else [float(x[0]), float(x[1])] for x in v
                 ]
-        except (OSError, ValueError, KeyError, TypeError, IndexError) as exc:
+            model = data.get("model")
+            if model is not None and not isinstance(model, dict):
+                raise TypeError("model must be a mapping")
+        except (OSError, ValueError, KeyError, TypeError, IndexError, AttributeError) as exc:
             raise ValueError(f"{path}: not a scourwatch baseline ({exc})") from None
-        return cls(samples)
+        return cls(samples, model)
 
 
 def threshold(false_alarm_rate: float, n_tests: int, dof: int, persist: int = 1) -> float:

@@ -1,17 +1,18 @@
 """Where and how deep: invert observed frequency shifts through the FE model's shift-versus-depth map.
 
-Scour in the model removes whole spring pairs (0.5 m each) from the top of a support's piles, so a
-scour state is a point on a grid of depths per support. For each candidate state the FE model gives
-the relative shift of every tracked mode; the state whose predicted shifts best match the observed
-ones (χ² with each observation's σ) is the location, and a Gauss–Newton step from it, with its
-covariance, gives a continuous depth and its uncertainty. Candidates come from each support's own
+Candidate scour states sit on a grid of depths per support (one spring spacing, 0.5 m). For each
+the FE model gives the relative shift of every tracked mode; the state whose predicted shifts best
+match the observed ones (χ² with each observation's σ) is the location, and Gauss–Newton iterations
+from it over continuous depths (the model scours any depth), with their covariance, give the depth
+and its uncertainty. Candidates come from each support's own
 1-D curves (its local mode and M1), so a pass costs tens of cached eigen-solves, not the whole grid.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
 from functools import lru_cache
 from itertools import product
 
@@ -70,7 +71,7 @@ class ShiftModel:
         return {name: float(modes.frequencies_hz[i]) for name, i in label_modes(modes).items()}
 
     def shifts(self, depths: tuple[float, float, float]) -> dict[str, float]:
-        f = self._frequencies(tuple(round(float(d), 6) for d in depths))  # type: ignore[arg-type]
+        f = self._frequencies(tuple(round(float(d), 3) for d in depths))  # type: ignore[arg-type]
         return {m: 100.0 * (f[m] / self._healthy[m] - 1.0) for m in self._healthy}
 
     def curve(self, support: str, mode: str) -> tuple[np.ndarray, np.ndarray]:
@@ -102,18 +103,46 @@ def _chi2(
 
 
 def invert(
-    model: ShiftModel, obs: dict[str, Observation], model_error: float = 0.03, penalty: float = 0.0
+    models: ShiftModel | Sequence[ShiftModel],
+    obs: dict[str, Observation],
+    model_error: float = 0.03,
+    penalty: float = 0.0,
 ) -> Inversion:
     """Best scoured state for the observed shifts (at least one support scoured).
 
+    ``models``: one shift model, or several candidate models of the same bridge (the soil-profile
+    conventions); the best fitting one names the supports, and the depths are averaged over the
+    candidates that agree on them, weighted by their likelihood, their spread entering σ (so the
+    depth's uncertainty carries the convention that healthy data cannot choose).
     ``obs``: mode → observed shift and its σ (both %). ``model_error``: relative error allowed on
     each predicted shift (FE versus identified, e.g. the integrator's period elongation).
-    ``penalty``: χ² charged per scoured support, so that a support is only added when the data ask
-    for it as strongly as the alarm asks for any scour (the locator passes its threshold z*²);
-    without it one weakly excited, merged local mode adds a phantom support.
+    ``penalty``: χ² charged per scoured support, so that a support is added only when the data ask
+    for it (the locator passes the χ²(1) quantile at its false-alarm rate).
     """
     if not obs:
         raise ValueError("no observations to invert")
+    candidates = [models] if isinstance(models, ShiftModel) else list(models)
+    results = [_invert_one(m, obs, model_error, penalty) for m in candidates]
+    best = min(results, key=lambda r: r.chi2)
+    agree = [r for r in results if r.supports == best.supports]
+    if len(agree) < 2:
+        return best
+    fit = np.array([r.chi2_fit for r in agree])
+    w = np.exp(-0.5 * (fit - fit.min()))
+    w /= w.sum()
+    depths, sigma = dict(best.depths_m), dict(best.sigma_m)
+    for s in best.supports:
+        d = np.array([r.depths_m[s] for r in agree])
+        sg = np.array([r.sigma_m[s] for r in agree])
+        mean = float(w @ d)
+        depths[s] = mean
+        sigma[s] = float(math.sqrt(w @ (sg**2 + (d - mean) ** 2)))
+    return replace(best, depths_m=depths, sigma_m=sigma)
+
+
+def _invert_one(
+    model: ShiftModel, obs: dict[str, Observation], model_error: float, penalty: float
+) -> Inversion:
     grid = model.grid
     candidates: dict[str, set[float]] = {s: {0.0} for s in SUPPORTS}
     for s in SUPPORTS:
@@ -147,39 +176,63 @@ def invert(
     )
 
 
+REFINE_ITERATIONS = 4
+FD_STEP_M = 0.1
+"""Finite-difference step of the refinement's Jacobian, m (scour depth is continuous)."""
+MIN_DEPTH_M = 0.05
+
+
 def _refine(
     model: ShiftModel, best: tuple[float, ...], obs: dict[str, Observation], model_error: float
 ) -> tuple[list[float], list[float], dict[str, float]]:
-    """One weighted Gauss–Newton step from the grid state over its scoured supports (finite
-    differences one spring pair deep), step clipped to ±½ pair; σ from (JᵀWJ)⁻¹; the residuals
-    (observed − predicted, in σ) after the step, linearised."""
+    """Weighted Gauss–Newton from the grid state over its scoured supports, continuous in depth
+    (each step at most 1 m, depths kept within [5 cm, the model's deepest]; no clipping to the
+    grid cell); σ from (JᵀWJ)⁻¹ at the solution; the residuals (observed − predicted, in σ) there."""
     scoured = [i for i, d in enumerate(best) if d > 0]
     modes = list(obs)
-    pred0 = model.shifts(best)  # type: ignore[arg-type]
-    r = np.array([obs[m].shift_percent - pred0[m] for m in modes])
-    w = np.array([1.0 / (obs[m].sigma_percent ** 2 + (model_error * pred0[m]) ** 2) for m in modes])
-    h = model.step_m
-    J = np.zeros((len(modes), len(scoured)))
-    for c, i in enumerate(scoured):
-        up = list(best)
-        up[i] = best[i] + h if best[i] + h <= model.max_depth_m else best[i] - h
-        p = model.shifts(tuple(up))  # type: ignore[arg-type]
-        J[:, c] = [(p[m] - pred0[m]) / (up[i] - best[i]) for m in modes]
-    depths = list(best)
+    depths = [float(d) for d in best]
     sigma = [0.0, 0.0, 0.0]
-    A = J.T @ (w[:, None] * J)
-    try:
-        cov = np.linalg.inv(A)
-    except np.linalg.LinAlgError:
-        z = r * np.sqrt(w)
+
+    def residuals(at: list[float]) -> tuple[np.ndarray, np.ndarray, dict[str, float]]:
+        pred = model.shifts(tuple(at))  # type: ignore[arg-type]
+        r = np.array([obs[m].shift_percent - pred[m] for m in modes])
+        w = np.array([1.0 / (obs[m].sigma_percent ** 2 + (model_error * pred[m]) ** 2) for m in modes])
+        return r, w, pred
+
+    r, w, pred0 = residuals(depths)
+    cov = None
+    for _ in range(REFINE_ITERATIONS):
+        J = np.zeros((len(modes), len(scoured)))
+        for c, i in enumerate(scoured):
+            up = list(depths)
+            h = FD_STEP_M if depths[i] + FD_STEP_M <= model.max_depth_m else -FD_STEP_M
+            up[i] = depths[i] + h
+            p = model.shifts(tuple(up))  # type: ignore[arg-type]
+            J[:, c] = [(p[m] - pred0[m]) / h for m in modes]
+        A = J.T @ (w[:, None] * J)
+        try:
+            cov = np.linalg.inv(A)
+        except np.linalg.LinAlgError:
+            cov = None
+            break
+        step = np.clip(cov @ (J.T @ (w * r)), -1.0, 1.0)
+        trial = list(depths)
+        for c, i in enumerate(scoured):
+            trial[i] = float(np.clip(depths[i] + step[c], MIN_DEPTH_M, model.max_depth_m))
+        r_t, w_t, pred_t = residuals(trial)
+        if float(np.sum(w_t * r_t**2)) > float(np.sum(w * r**2)) + 1e-9:
+            break  # no better: keep the current state
+        moved = max(abs(a - b) for a, b in zip(trial, depths, strict=True))
+        depths, r, w, pred0 = trial, r_t, w_t, pred_t
+        if moved < 1e-3:
+            break
+    if cov is None:
         return (
             depths,
             [math.nan if i in scoured else 0.0 for i in range(3)],
-            dict(zip(modes, map(float, z), strict=True)),
+            dict(zip(modes, map(float, r * np.sqrt(w)), strict=True)),
         )
-    step = np.clip(cov @ (J.T @ (w * r)), -h / 2, h / 2)
     for c, i in enumerate(scoured):
-        depths[i] = float(best[i] + step[c])
         sigma[i] = float(math.sqrt(max(cov[c, c], 0.0)))
-    z = (r - J @ step) * np.sqrt(w)
+    z = r * np.sqrt(w)
     return depths, sigma, dict(zip(modes, map(float, z), strict=True))

@@ -20,10 +20,12 @@ import numpy as np
 import scipy.stats
 from numpy.typing import NDArray
 
+from bridge_model.config import SOIL_PROFILES
 from bridge_model.names import SUPPORT_TITLES, SUPPORTS
 from locator_node.baseline import Baseline, Score, threshold
 from locator_node.depth import LOCAL_MODE, Observation, ShiftModel, invert
 from locator_node.identify import ModalEstimate, fft_peak, free_decay_mode
+from locator_node.update import ModelUpdate, fit_factors
 from msgs_schema.records import location_of
 
 
@@ -46,16 +48,26 @@ class TrackedMode:
 
 
 _M1 = dict(window_s=16.0, band=(0.6, 1.1), fs_hz=20.0, orders=(12, 16, 20))
+_DECK = dict(window_s=4.0, band=(0.85, 1.1), fs_hz=50.0, orders=(24, 30, 36))
 _LOCAL = dict(window_s=1.5, fs_hz=250.0, orders=(24, 30, 36))
 PLAN: tuple[TrackedMode, ...] = (
     TrackedMode("M1", "S2", None, **_M1),  # type: ignore[arg-type]
     TrackedMode("M1", "S1", None, **_M1),  # type: ignore[arg-type]
     TrackedMode("M1", "S3", None, **_M1),  # type: ignore[arg-type]
     TrackedMode("M1", "S4", None, **_M1),  # type: ignore[arg-type]
+    # Deck bending, for model updating only (the deck's E): M2 alone in its band at the pier
+    # foot, M3 at the LHS abutment next to a stronger M2, told apart by what S4 found.
+    TrackedMode("M2", "S4", None, **_DECK),  # type: ignore[arg-type]
+    TrackedMode("M3", "S1", None, exclude=("M2",), **_DECK),  # type: ignore[arg-type]
     TrackedMode("M4", "S1", "lhs", band=(0.6, 1.02), exclude=("M3",), **_LOCAL),  # type: ignore[arg-type]
     TrackedMode("M5", "S3", "rhs", band=(0.6, 1.02), exclude=("M3",), **_LOCAL),  # type: ignore[arg-type]
     TrackedMode("M6", "S4", "pier", band=(0.7, 1.02), **_LOCAL),  # type: ignore[arg-type]
 )
+LEARNING_BAND = (0.7, 1.3)
+"""While the baseline is learnt, every mode is searched this widely around the design model
+(soil uncertain by tens of percent moves the local modes by ≈ 5 %); afterwards each band sits on
+the frequency the baseline measured. Modes are told apart by the sensor that carries them and by
+the energy rule of ``free_decay_mode``; an excluded neighbour is taken where this window found it."""
 DECISION_MODES = ("M1", "M4", "M5", "M6")
 SUPPORT_OF = {mode: support for support, mode in LOCAL_MODE.items()}
 """The support each local mode reveals."""
@@ -87,6 +99,10 @@ class LocatorConfig:
     0.5 m of scour moves it ≥ 0.25 %; the local modes' scores have heavy tails (a weakly excited
     local mode merges with its neighbour: 5 false alarms in 62 healthy passes when they could
     alarm on their own), so they locate but never alarm: without M1 a window is not decided."""
+
+    update_model: bool = True
+    """Fit the design model to the healthy baseline (``locator_node.update``) and invert through
+    the updated model; False: invert through the design model as it is."""
 
     def __post_init__(self) -> None:
         if self.baseline_passes < 2:
@@ -144,6 +160,7 @@ class Locator:
         baseline: Baseline | None = None,
         plan: tuple[TrackedMode, ...] = PLAN,
         shift_model: ShiftModel | None = None,
+        learnt_hz: dict[str, float] | None = None,
     ) -> None:
         missing = {m.mode for m in plan} - set(reference_hz)
         if missing or "M3" not in reference_hz:
@@ -151,31 +168,90 @@ class Locator:
                 f"reference frequencies missing for {sorted(missing | {'M3'} - set(reference_hz))}"
             )
         self.reference_hz = dict(reference_hz)
+        """The design model's frequencies: where the learning bands are centred."""
         self.config = config or LocatorConfig()
         self.baseline = baseline or Baseline()
         self.plan = plan
-        self._shift_model = shift_model
+        self._shift_models: list[ShiftModel] | None = None if shift_model is None else [shift_model]
         self._alarm_run = 0
         self.windows_learnt = max((self.baseline.count(m.sensor, m.mode) for m in plan), default=0)
         """Healthy windows taught so far (a mode missing from some of them does not prolong learning)."""
+        self.learnt_hz: dict[str, float] | None = dict(learnt_hz) if learnt_hz else None
+        """Where the bands sit once the baseline is learnt (its means); None while learning."""
+        self.update: ModelUpdate | None = None
+        if self.baseline.model is not None:
+            self.update = ModelUpdate.from_json(self.baseline.model)
+        if self.learnt_hz is None and not self.learning():
+            self._learnt()
+
+    def _learnt(self) -> None:
+        """The baseline is complete: centre the bands on it and fit the model to it."""
+        learnt = dict(self.reference_hz)
+        measured: dict[str, tuple[float, float]] = {}
+        for m in self.plan:
+            mu = self.baseline.mean(m.sensor, m.mode)
+            if mu is not None and m.mode not in measured:
+                learnt[m.mode] = mu
+                measured[m.mode] = (mu, self.baseline.mean_sigma(m.sensor, m.mode))
+        self.learnt_hz = learnt
+        if self.config.update_model and self.update is None and self._shift_models is None:
+            try:
+                self.update = fit_factors(measured)
+            except (ValueError, np.linalg.LinAlgError):
+                self.update = None
+            if self.update is not None:
+                self.baseline.model = self.update.to_json()
+
+    @property
+    def shift_models(self) -> list[ShiftModel]:
+        """The models the inversion compares: the updated model under each soil-profile
+        convention (healthy data cannot choose one), or the design model without an update."""
+        if self._shift_models is None:
+            if self.update is None or not self.config.update_model:
+                self._shift_models = [ShiftModel()]
+            else:
+                self._shift_models = [ShiftModel(self.update.bridge(soil_profile=p)) for p in SOIL_PROFILES]
+        return self._shift_models
 
     @property
     def shift_model(self) -> ShiftModel:
-        if self._shift_model is None:
-            self._shift_model = ShiftModel()
-        return self._shift_model
+        return self.shift_models[0]
 
-    def identify(self, m: TrackedMode, x: NDArray[np.float64], fs: float) -> ModalEstimate | None:
-        f0 = self.reference_hz[m.mode]
-        band = (m.band[0] * f0, m.band[1] * f0)
-        exclude = tuple((0.97 * self.reference_hz[e], 1.03 * self.reference_hz[e]) for e in m.exclude)
+    def bands(
+        self, m: TrackedMode, found: dict[str, float] | None = None
+    ) -> tuple[tuple[float, float], tuple[tuple[float, float], ...]]:
+        """Search band and excluded intervals (Hz) of a tracked mode: wide around the design model
+        while learning, on the baseline's mean afterwards; ``found``: modes this window already
+        identified (an excluded neighbour is taken there while learning)."""
+        if self.learnt_hz is None:
+            f0 = self.reference_hz[m.mode]
+            band = (LEARNING_BAND[0] * f0, LEARNING_BAND[1] * f0)
+            centre = {e: (found or {}).get(e, self.reference_hz[e]) for e in m.exclude}
+        else:
+            f0 = self.learnt_hz[m.mode]
+            band = (m.band[0] * f0, m.band[1] * f0)
+            centre = {e: self.learnt_hz[e] for e in m.exclude}
+        return band, tuple((0.97 * c, 1.03 * c) for c in centre.values())
+
+    def identify(
+        self, m: TrackedMode, x: NDArray[np.float64], fs: float, found: dict[str, float] | None = None
+    ) -> ModalEstimate | None:
+        band, exclude = self.bands(m, found)
         if self.config.method == "fft":
             return fft_peak(x[: round(32.0 * fs)], fs, band)
         return free_decay_mode(x, fs, band, m.window_s, m.fs_hz, m.orders, exclude_hz=exclude)
 
     def identify_all(self, windows: dict[str, NDArray[np.float64]], fs: float) -> list[ModalEstimate | None]:
-        """Every tracked mode of the plan from one pass's windows (no baseline needed)."""
-        return [self.identify(m, windows[m.sensor], fs) if m.sensor in windows else None for m in self.plan]
+        """Every tracked mode of the plan from one pass's windows, in plan order (a mode found
+        here is excluded from the bands of later modes that name it)."""
+        out: list[ModalEstimate | None] = []
+        found: dict[str, float] = {}
+        for m in self.plan:
+            est = self.identify(m, windows[m.sensor], fs, found) if m.sensor in windows else None
+            if est is not None and est.valid:
+                found.setdefault(m.mode, est.frequency_hz)
+            out.append(est)
+        return out
 
     def reset_persistence(self) -> None:
         """Forget the run of alarming windows (the study's passes are independent bridges in time)."""
@@ -191,11 +267,15 @@ class Locator:
             if mode in self.config.alarm_modes:
                 continue
             rest = {m: o for m, o in observed.items() if m != mode}
-            inv = invert(self.shift_model, rest, self.config.model_error, penalty=penalty)
+            inv = invert(self.shift_models, rest, self.config.model_error, penalty=penalty)
             score = inv.chi2_fit / max(1, len(rest) - len(inv.supports))
             if best is None or score < best[0]:
                 best = (score, mode)
         return None if best is None else best[1]
+
+    def support_penalty(self) -> float:
+        """χ² charged per scoured support in the inversion."""
+        return float(scipy.stats.chi2.isf(self.config.false_alarm_rate, 1))
 
     def consistency_limit(self, dof: int) -> float:
         """Largest fit χ² of a scour state that still explains the shifts (inf without dof)."""
@@ -231,6 +311,8 @@ class Locator:
                 if e.valid:
                     self.baseline.add(e.sensor, e.mode, e.frequency_hz, e.sigma_hz)
             self.windows_learnt += 1
+            if not self.learning():
+                self._learnt()
             return WindowResult(estimates, True, sensors_used=used)
         # One observation per decision mode: the sensor with the smallest σ of its shift.
         obs: dict[str, tuple[str, Score]] = {}
@@ -255,9 +337,11 @@ class Locator:
             result.undecided = f"no {'/'.join(self.config.alarm_modes)} identified at any sensor: not decided"
             return result
         result.alarm = any(obs[m][1].z < -z_star[m] for m in watched)
-        # The inversion charges each scoured support the χ² of one mode's alarm among all four.
-        dof = min((sc.dof for _, sc in obs.values()), default=1)
-        penalty = self.threshold_z(dof, len(DECISION_MODES)) ** 2
+        # Adding a support must buy as much χ² as one more free parameter would by chance only at
+        # the alarm's target rate: the χ²(1) quantile (a likelihood-ratio test). The baseline's
+        # own uncertainty is in every observation's σ already, so every candidate carries it alike
+        # (the Student-t threshold at n − 1 dof charged ≈ 2000 per support at 3 baseline passes).
+        penalty = self.support_penalty()
         self._alarm_run = self._alarm_run + 1 if result.alarm else 0
         if self._alarm_run >= self.config.persist:
             self._locate(result, obs, penalty)
@@ -276,7 +360,7 @@ class Locator:
         def named(mode: str) -> str:
             return f"{mode}@{obs[mode][0]} {obs[mode][1].shift_percent:+.2f} %"
 
-        inv = invert(self.shift_model, observed, self.config.model_error, penalty=penalty)
+        inv = invert(self.shift_models, observed, self.config.model_error, penalty=penalty)
         result.fit_chi2, result.fit_dof = inv.chi2_fit, len(observed) - len(inv.supports)
         if inv.chi2_fit > self.consistency_limit(result.fit_dof):
             # Shifts that no scour state explains: a local mode misread (a wrong pole, or a
@@ -289,7 +373,7 @@ class Locator:
             rest = {m: o for m, o in observed.items() if m != suspect}
             retry = None
             if suspect is not None:
-                retry = invert(self.shift_model, rest, self.config.model_error, penalty=penalty)
+                retry = invert(self.shift_models, rest, self.config.model_error, penalty=penalty)
             retry_dof = len(rest) - len(retry.supports) if retry else 0
             if (
                 suspect is None

@@ -91,6 +91,15 @@ TRUTH = Topic(
     "sim → recorder and tests only",
     rate="one per pass",
 )
+BRIDGE_TRUTH = Topic(
+    "/bridge/truth/bridge",
+    "scour_msgs/msg/BridgeTruth",
+    LATCHED,
+    "sim → recorder and tests only",
+    rate="once per run",
+)
+"""The world's bridge against the design model (a scenario's ``truth:``); the locator never reads it."""
+
 MODES = Topic(
     "/scour/modes",
     "scour_msgs/msg/ModalEstimates",
@@ -133,7 +142,7 @@ LOCATIONS: dict[int, str] = dict(enumerate(LOCATION_NAMES))
 
 
 def all_topics(sensors: tuple[str, ...] = SENSORS) -> list[Topic]:
-    out = [CLOCK_TOPIC, TRUTH, MODES, ALERTS, DIAGNOSTICS, FLOW]
+    out = [CLOCK_TOPIC, TRUTH, BRIDGE_TRUTH, MODES, ALERTS, DIAGNOSTICS, FLOW]
     for s in sensors:
         out += [raw(s), sensor(s), departure(s)]
     return out

@@ -21,6 +21,7 @@ from bridge_model.config import (
     DEFAULT_SENSORS,
     BridgeConfig,
     ConfigError,
+    Factors,
     ScourState,
     SensorSpec,
     int_field,
@@ -177,7 +178,7 @@ class PassSpec:
 # --------------------------------------------------------------------------------------------
 # The world's part of a scenario: the passes and how they are integrated
 
-WORLD_KEYS: tuple[str, ...] = ("seed", "dt", "free_vibration_s", "passes")
+WORLD_KEYS: tuple[str, ...] = ("seed", "dt", "free_vibration_s", "passes", "truth")
 """Scenario keys the simulator reads; every other key belongs to the launcher's side."""
 PASS_KEYS: tuple[str, ...] = ("speed_kmh", "road_class", "scour", "seed", "mass_factor")
 
@@ -219,6 +220,12 @@ class World:
     """Scenario seed; a pass without its own seed gets ``seed + index``."""
     dt: float = 0.001
     free_vibration_s: float = 32.0
+    truth: Factors = field(default_factory=Factors)
+    """The simulated bridge against the design model (SPEC §9); only the simulator applies it."""
+
+    def bridge(self, design: BridgeConfig | None = None) -> BridgeConfig:
+        """The bridge this world simulates: the design model times the truth factors."""
+        return (design or BridgeConfig()).with_factors(self.truth)
 
     @property
     def simulation(self) -> SimulationConfig:
@@ -236,7 +243,8 @@ class World:
         if not isinstance(raw_passes, list) or not raw_passes:
             raise ConfigError("passes: must be a non-empty list of passes")
         passes = tuple(parse_pass(p, f"passes[{i}]", seed + i) for i, p in enumerate(raw_passes))
-        world = cls(passes, seed, dt, free)
+        truth = Factors.from_dict(data.get("truth") or {}, "truth")
+        world = cls(passes, seed, dt, free, truth)
         world.simulation  # noqa: B018 — validates dt and free_vibration_s
         if free < 4.0:
             raise ConfigError(f"free_vibration_s = {free}: the locator needs at least 4 s of free vibration")

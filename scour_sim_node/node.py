@@ -41,7 +41,8 @@ class ScourSimNode(ScourNode):
         if not path:
             raise ValueError("parameter scenario_file is required")
         self.scenario = World.from_yaml(path)
-        self.bridge = BridgeConfig.from_yaml(v["bridge_config"]) if v["bridge_config"] else BridgeConfig()
+        design = BridgeConfig.from_yaml(v["bridge_config"]) if v["bridge_config"] else BridgeConfig()
+        self.bridge = self.scenario.bridge(design)
         self.block_size = v["block_size"]
         self.rtf = v["realtime_factor"]
         self.wait_s = v["wait_for_subscribers_s"]
@@ -52,7 +53,7 @@ class ScourSimNode(ScourNode):
         self.sensors = [s.name for s in self.sim.sensors]
 
         from rosgraph_msgs.msg import Clock
-        from scour_msgs.msg import AccelBlock, PassTruth
+        from scour_msgs.msg import AccelBlock, BridgeTruth, PassTruth
 
         self._Clock, self._AccelBlock, self._PassTruth = Clock, AccelBlock, PassTruth
         q = qos_profile
@@ -62,6 +63,10 @@ class ScourSimNode(ScourNode):
         }
         self.clock_pub = self.create_publisher(Clock, contract.CLOCK_TOPIC.name, q(contract.CLOCK_TOPIC.qos))
         self.truth_pub = self.create_publisher(PassTruth, contract.TRUTH.name, q(contract.TRUTH.qos))
+        self.bridge_truth_pub = self.create_publisher(
+            BridgeTruth, contract.BRIDGE_TRUTH.name, q(contract.BRIDGE_TRUTH.qos)
+        )
+        self._BridgeTruth = BridgeTruth
         self.gate = FlowGate(max_lag_blocks=v["max_lag_blocks"])
         self.create_subscription(
             contract.message_type(contract.FLOW.type), contract.FLOW.name, self._on_flow, q(contract.FLOW.qos)
@@ -125,6 +130,12 @@ class ScourSimNode(ScourNode):
         time.sleep(0.3)  # let the subscriptions' reliable endpoints finish matching
         t_offset = 0.0
         wall0 = time.monotonic()
+        truth = self._BridgeTruth()
+        f = self.bridge.factors
+        truth.soil_stiffness_factor, truth.deck_e_factor = f.soil_stiffness_factor, f.deck_E_factor
+        truth.substructure_e_factor, truth.mass_factor = f.substructure_E_factor, f.mass_factor
+        truth.soil_profile = f.soil_profile
+        self.publish(self.bridge_truth_pub, truth)
         for pass_id, spec in enumerate(self.scenario.passes):
             p = Pass(spec, bridge=self.bridge, sim=self.sim)
             self.publish(self.truth_pub, self._truth(pass_id, p, t_offset))
@@ -169,7 +180,7 @@ class ScourSimNode(ScourNode):
             )
         blocks = sum(self.published[contract.raw(s).name] for s in self.sensors)
         self.get_logger().info(f"scenario done: {blocks} blocks published")
-        if not self.wait_for_delivery([*self.raw_pub.values(), self.clock_pub, self.truth_pub]):
+        if not self.wait_for_delivery([*self.raw_pub.values(), self.clock_pub, self.truth_pub, self.bridge_truth_pub]):
             self.get_logger().warning("some subscribers did not acknowledge every block within 30 s")
         return 0
 

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 import scipy.sparse as sp
@@ -28,7 +28,6 @@ from numpy.typing import NDArray
 
 from bridge_model.config import BridgeConfig, ScourState, Section
 from bridge_model.fem.assembly import assemble_frames, keep_dofs, reduce
-from bridge_model.fem.elements import spring_stiffness
 from bridge_model.fem.soil import lateral_stiffness, vertical_stiffness
 from bridge_model.names import SUPPORTS
 
@@ -217,42 +216,40 @@ def scoured_springs(config: BridgeConfig, mesh: Mesh, scour: ScourState) -> tupl
     return tuple(out)
 
 
-def assemble(config: BridgeConfig, scour: ScourState | None = None) -> BridgeModel:
-    """Assemble K and M for a scour state (any depth per support) of this bridge (its factors)."""
-    scour = scour or ScourState()
+@lru_cache(maxsize=16)
+def _frame(config: BridgeConfig) -> tuple[Mesh, sp.csr_matrix, sp.csr_matrix]:
+    """Mesh and frame K, M over the structural DOFs of one bridge: scour changes only springs, so
+    the inversion's and the model update's many solves share this (cached per config)."""
     mesh = build_mesh(config)
     E, rho = config.material.E, config.material.rho
     f = config.factors
-    n_struct = 3 * mesh.n_nodes
-    springs = scoured_springs(config, mesh, scour)
-    # Each spring is a 2-DOF element; its grounded far end gets a DOF of its own after the
-    # structural ones, so the full system has the paper's 861 DOFs before elimination.
-    dof_total = n_struct + len(springs)
-    sections = [e.section for e in mesh.elements]
     K_frame, M_frame = assemble_frames(
         mesh.xy,
         [(e.i, e.j) for e in mesh.elements],
         EA=[E * f.E_factor(e.member) * e.section.rho_A / rho for e in mesh.elements],
         EI=[f.E_factor(e.member) * e.section.EI for e in mesh.elements],
-        rho_A=[f.mass_factor * s.rho_A for s in sections],
-        n_dof=dof_total,
+        rho_A=[f.mass_factor * e.section.rho_A for e in mesh.elements],
     )
-    near = np.array([3 * s.node + s.direction for s in springs], dtype=np.int64)
-    far = n_struct + np.arange(len(springs))
-    k_spring = np.array([s.stiffness for s in springs])
-    ends = np.stack([near, far], axis=1)
-    K_spring = sp.coo_matrix(
-        (
-            (k_spring[:, None, None] * spring_stiffness(1.0)).ravel(),
-            (np.repeat(ends, 2, axis=1).ravel(), np.tile(ends, (1, 2)).ravel()),
-        ),
-        shape=(dof_total, dof_total),
-    )
-    K_full = (K_frame + K_spring).tocsc()
+    return mesh, K_frame.tocsr(), M_frame.tocsr()
 
-    grounded = far.tolist()
+
+def assemble(config: BridgeConfig, scour: ScourState | None = None) -> BridgeModel:
+    """Assemble K and M for a scour state (any depth per support) of this bridge (its factors).
+
+    Each spring is a 2-DOF element whose far end is grounded: the full system counts that end as a
+    DOF of its own after the structural ones (the paper's 861 DOFs before elimination), and
+    eliminating it leaves the spring's stiffness on its node's diagonal.
+    """
+    scour = scour or ScourState()
+    mesh, K_frame, M_frame = _frame(config)
+    n_struct = 3 * mesh.n_nodes
+    springs = scoured_springs(config, mesh, scour)
+    dof_total = n_struct + len(springs)
+    near = np.array([3 * s.node + s.direction for s in springs], dtype=np.int64)
+    k_spring = np.array([s.stiffness for s in springs])
+    K_spring = sp.coo_matrix((k_spring, (near, near)), shape=(n_struct, n_struct))
     toe = [3 * node + UY for node in mesh.toe_nodes.values()]
-    keep = keep_dofs(dof_total, grounded + toe)
+    keep = keep_dofs(n_struct, toe)
     return BridgeModel(
-        config, scour, mesh, springs, reduce(K_full, keep), reduce(M_frame, keep), keep, dof_total
+        config, scour, mesh, springs, reduce(K_frame + K_spring, keep), reduce(M_frame, keep), keep, dof_total
     )

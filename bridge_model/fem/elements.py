@@ -66,8 +66,3 @@ def frame_global(
     k = t.T @ frame_stiffness_local(EA, EI, L) @ t
     m = t.T @ frame_mass_local(rho_A, L) @ t
     return k, m
-
-
-def spring_stiffness(k: float) -> Matrix:
-    """A 1-D spring between a structural DOF and its grounded far end: [[k, -k], [-k, k]]."""
-    return np.array([[k, -k], [-k, k]], dtype=float)

@@ -11,6 +11,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/ModalEstimates.msg"
   "msg/ScourAlert.msg"
   "msg/PassTruth.msg"
+  "msg/BridgeTruth.msg"
   DEPENDENCIES std_msgs builtin_interfaces
 )
 ament_export_dependencies(rosidl_default_runtime)
