@@ -20,7 +20,7 @@ import numpy as np
 
 from bridge_model.config import BridgeConfig, ScourState
 from bridge_model.fem.bridge import assemble
-from bridge_model.fem.modes import label_modes, lowest_modes
+from bridge_model.fem.modes import labelled_frequencies
 from bridge_model.names import SUPPORTS
 
 LOCAL_MODE = {"lhs": "M4", "rhs": "M5", "pier": "M6"}
@@ -67,8 +67,7 @@ class ShiftModel:
     @lru_cache(maxsize=4096)  # noqa: B019 - one model per process, lives as long as it
     def _frequencies(self, depths: tuple[float, float, float]) -> dict[str, float]:
         """M1–M6 of one scour state (lowest 12 modes, labelled by kinetic-energy share)."""
-        modes = lowest_modes(assemble(self.config, ScourState(*depths)))
-        return {name: float(modes.frequencies_hz[i]) for name, i in label_modes(modes).items()}
+        return labelled_frequencies(assemble(self.config, ScourState(*depths)))
 
     def shifts(self, depths: tuple[float, float, float]) -> dict[str, float]:
         f = self._frequencies(tuple(round(float(d), 3) for d in depths))  # type: ignore[arg-type]

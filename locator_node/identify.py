@@ -139,16 +139,24 @@ def _in_band(
 
 
 def fft_peak(
-    x: NDArray[np.float64], fs: float, band_hz: tuple[float, float], interpolate: bool = True
+    x: NDArray[np.float64],
+    fs: float,
+    band_hz: tuple[float, float],
+    interpolate: bool = True,
+    exclude_hz: tuple[tuple[float, float], ...] = (),
 ) -> ModalEstimate | None:
-    """Largest FFT peak inside the band, optionally refined by parabolic interpolation of log |X|."""
+    """Largest FFT peak inside the band (outside every excluded interval), optionally refined by
+    parabolic interpolation of log |X|."""
     usable = _usable(x)
     if usable is None:
         return None
     x = usable
     spec = np.abs(np.fft.rfft(x - x.mean()))
     f = np.fft.rfftfreq(x.size, 1.0 / fs)
-    sel = np.flatnonzero((f >= band_hz[0]) & (f <= band_hz[1]))
+    inside = (f >= band_hz[0]) & (f <= band_hz[1])
+    for a, b in exclude_hz:
+        inside &= ~((f >= a) & (f <= b))
+    sel = np.flatnonzero(inside)
     if sel.size < 3:
         return None
     k = int(sel[np.argmax(spec[sel])])

@@ -238,7 +238,7 @@ class Locator:
     ) -> ModalEstimate | None:
         band, exclude = self.bands(m, found)
         if self.config.method == "fft":
-            return fft_peak(x[: round(32.0 * fs)], fs, band)
+            return fft_peak(x[: round(32.0 * fs)], fs, band, exclude_hz=exclude)
         return free_decay_mode(x, fs, band, m.window_s, m.fs_hz, m.orders, exclude_hz=exclude)
 
     def identify_all(self, windows: dict[str, NDArray[np.float64]], fs: float) -> list[ModalEstimate | None]:

@@ -20,7 +20,7 @@ import numpy as np
 
 from bridge_model.config import BridgeConfig, Factors
 from bridge_model.fem.bridge import assemble
-from bridge_model.fem.modes import label_modes, lowest_modes
+from bridge_model.fem.modes import labelled_frequencies
 
 FITTED: tuple[str, ...] = ("soil_stiffness_factor", "deck_E_factor", "substructure_E_factor", "mass_factor")
 PRIOR_SIGMA: dict[str, float] = {
@@ -44,8 +44,7 @@ pretend the model is that exact."""
 
 def model_frequencies(config: BridgeConfig) -> dict[str, float]:
     """M1–M6 of a healthy bridge (labelled by kinetic-energy share), Hz."""
-    modes = lowest_modes(assemble(config))
-    return {m: float(modes.frequencies_hz[i]) for m, i in label_modes(modes).items()}
+    return labelled_frequencies(assemble(config))
 
 
 @dataclass(frozen=True)

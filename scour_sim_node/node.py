@@ -180,7 +180,9 @@ class ScourSimNode(ScourNode):
             )
         blocks = sum(self.published[contract.raw(s).name] for s in self.sensors)
         self.get_logger().info(f"scenario done: {blocks} blocks published")
-        if not self.wait_for_delivery([*self.raw_pub.values(), self.clock_pub, self.truth_pub, self.bridge_truth_pub]):
+        if not self.wait_for_delivery(
+            [*self.raw_pub.values(), self.clock_pub, self.truth_pub, self.bridge_truth_pub]
+        ):
             self.get_logger().warning("some subscribers did not acknowledge every block within 30 s")
         return 0
 

@@ -395,7 +395,12 @@ def cmd_study(args: argparse.Namespace) -> int:
         baseline_passes=args.baseline_passes,
         ssi=not args.no_ssi,
         false_alarm_rate=args.false_alarm_rate,
+        truth=args.truth,
+        bridges=args.bridges,
+        seed_history=tuple(args.seed_history),
     )
+    if args.bridges < 1:
+        raise UsageError("study: --bridges must be ≥ 1")
     out = Path(args.out)
     t0 = time.perf_counter()
     if args.scheduler:
@@ -412,7 +417,7 @@ def cmd_study(args: argparse.Namespace) -> int:
         return EXIT_USAGE
     out.mkdir(parents=True, exist_ok=True)
     save_results(results, out / "passes.json")
-    outcomes = decide(results, config)
+    outcomes = decide(results, config, workers=args.workers)
     wall = time.perf_counter() - t0
     payload = write_report(out, config, results, outcomes, wall, name, with_fig13=not args.no_fig13)
     s = payload["summary"]
@@ -529,6 +534,23 @@ def _add_study(sub: Any) -> None:
     p.add_argument("--scheduler", metavar="ADDRESS", help="run the passes on this Dask scheduler instead")
     p.add_argument(
         "--false-alarm-rate", type=float, default=0.001, help="target per healthy pass (default 0.001)"
+    )
+    p.add_argument(
+        "--truth",
+        choices=("design", "random"),
+        default="design",
+        help="design: every pass on the design model, depths on the 0.5 m grid; random: the field is "
+        "not the model — --bridges bridges drawn (soil ×0.8–1.25, E ×0.9–1.1, mass ×0.95–1.05, either "
+        "soil profile), each with its own baseline, depths half continuous (default design)",
+    )
+    p.add_argument("--bridges", type=int, default=10, help="bridges drawn with --truth random (default 10)")
+    p.add_argument(
+        "--seed-history",
+        type=int,
+        nargs="*",
+        default=[],
+        metavar="SEED",
+        help="seeds this report was generated on before, listed in its header (the study protocol)",
     )
     p.add_argument("--no-ssi", action="store_true", help="skip the pyoma2 SSI-cov comparison")
     p.add_argument("--no-fig13", action="store_true", help="skip rebuilding the paper's Fig. 13")

@@ -8,6 +8,7 @@ the same whichever runner did the work and in whichever order the passes finishe
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import multiprocessing
@@ -23,7 +24,7 @@ from typing import Any
 import numpy as np
 import scipy.stats
 
-from bridge_model.config import BridgeConfig, ScourState
+from bridge_model.config import SOIL_PROFILES, BridgeConfig, Factors, ScourState
 from bridge_model.fem.bridge import assemble
 from bridge_model.fem.modes import summarise
 from bridge_model.names import LOCATIONS as ALL_LOCATIONS
@@ -37,6 +38,10 @@ from sensor_nodes.offline import sensor_windows
 
 LOCATIONS = ALL_LOCATIONS
 DEPTHS_M = (0.5, 1.0, 2.0, 5.0)
+TRUTH_MODES = ("design", "random")
+Truth = tuple[float, float, float, float, str]
+"""A study bridge: soil, deck E, substructure E and mass factors, soil profile (``Factors``)."""
+DESIGN_TRUTH: Truth = (1.0, 1.0, 1.0, 1.0, "original")
 FS = 1000.0
 
 
@@ -57,10 +62,36 @@ class StudyConfig:
     """See LocatorConfig.local_floor_percent."""
     ssi: bool = True
     """Also identify with pyoma2's SSI-cov (when installed) for the comparison table."""
+    truth: str = "design"
+    """'design': every pass on the design model itself, depths on the 0.5 m grid. 'random': the
+    field is not the model (SPEC §9) — ``bridges`` bridges drawn from the ranges below, each with
+    its own baseline (``baseline_passes`` each), depths half on the grid, half continuous."""
+    bridges: int = 10
+    """Bridges drawn in 'random' mode (one in 'design' mode)."""
+    soil_factor: tuple[float, float] = (0.8, 1.25)
+    E_factor: tuple[float, float] = (0.9, 1.1)
+    """Deck and substructure, drawn apart."""
+    bridge_mass_factor: tuple[float, float] = (0.95, 1.05)
+    continuous_depths_m: tuple[float, float] = (0.25, 5.0)
+    seed_history: tuple[int, ...] = ()
+    """Seeds this report was generated on before (the protocol: a committed report lists them)."""
+    healthy_share: float = 0.3
+    """'random' mode: share of the test passes drawn healthy (the others spread over the scoured
+    locations), so false alarms are measured on ≥ 300 of 1000."""
 
     def __post_init__(self) -> None:
         if self.passes < 1 or self.baseline_passes < 2:
             raise ValueError("passes must be ≥ 1 and baseline_passes ≥ 2")
+        if self.truth not in TRUTH_MODES:
+            raise ValueError(f"truth = {self.truth!r}: choose {' or '.join(TRUTH_MODES)}")
+        if self.bridges < 1:
+            raise ValueError(f"bridges = {self.bridges}: must be ≥ 1")
+        if not 0.0 <= self.healthy_share < 1.0:
+            raise ValueError(f"healthy_share = {self.healthy_share}: must be in [0, 1)")
+
+    @property
+    def n_bridges(self) -> int:
+        return self.bridges if self.truth == "random" else 1
         bad = set(self.locations) - set(LOCATIONS)
         if bad:
             raise ValueError(f"unknown locations {sorted(bad)}: choose from {', '.join(LOCATIONS)}")
@@ -79,6 +110,17 @@ class Job:
     location: str
     depths_m: tuple[float, float, float]
     """Truth, per support (lhs, pier, rhs)."""
+    bridge: int = 0
+    truth: Truth = DESIGN_TRUTH
+    continuous: bool = False
+    """Depth drawn from the continuous range (not the 0.5/1/2/5 m table)."""
+    reference_hz: tuple[tuple[str, float], ...] = ()
+    """The bands' centres the bridge's baseline learnt (test passes; empty: learning bands)."""
+
+    @property
+    def bridge_config(self) -> BridgeConfig:
+        soil, deck, sub, mass, profile = self.truth
+        return BridgeConfig().with_factors(Factors(soil, deck, sub, mass, profile))
 
     @property
     def spec(self) -> PassSpec:
@@ -87,22 +129,58 @@ class Job:
         )
 
 
+def draw_bridges(config: StudyConfig) -> list[Truth]:
+    """The study's bridges: the design model, or ``bridges`` drawn from SPEC §9's uncertainties."""
+    if config.truth == "design":
+        return [DESIGN_TRUTH]
+    rng = np.random.default_rng([config.seed, 12])
+    out: list[Truth] = []
+    for _ in range(config.bridges):
+        soil, deck, sub = (
+            float(rng.uniform(*config.soil_factor)),
+            float(rng.uniform(*config.E_factor)),
+            float(rng.uniform(*config.E_factor)),
+        )
+        mass = float(rng.uniform(*config.bridge_mass_factor))
+        profile = SOIL_PROFILES[int(rng.integers(0, 2))]
+        out.append((round(soil, 4), round(deck, 4), round(sub, 4), round(mass, 4), profile))
+    return out
+
+
 def draw_jobs(config: StudyConfig) -> list[Job]:
-    """The study's passes: baseline ones first (healthy), then the randomised test passes."""
+    """The study's passes: every bridge's baseline passes first (healthy), then the randomised
+    test passes, each on a bridge drawn at random."""
     rng = np.random.default_rng(config.seed)
+    bridges = draw_bridges(config)
+    random_truth = config.truth == "random"
+    scoured = [loc for loc in config.locations if loc != "none"]
+
+    def depth() -> tuple[float, bool]:
+        if random_truth and rng.random() < 0.5:
+            return round(float(rng.uniform(*config.continuous_depths_m)), 3), True
+        return float(rng.choice(config.depths_m)), False
+
     jobs = []
-    for i in range(config.baseline_passes + config.passes):
-        role = "baseline" if i < config.baseline_passes else "test"
-        location = "none" if role == "baseline" else str(rng.choice(config.locations))
+    n_base = config.baseline_passes * len(bridges)
+    for i in range(n_base + config.passes):
+        role = "baseline" if i < n_base else "test"
+        bridge = i // config.baseline_passes if role == "baseline" else int(rng.integers(0, len(bridges)))
+        if role == "baseline":
+            location = "none"
+        elif random_truth and "none" in config.locations and scoured:
+            location = "none" if rng.random() < config.healthy_share else str(rng.choice(scoured))
+        else:
+            location = str(rng.choice(config.locations))
         depths = [0.0, 0.0, 0.0]
+        continuous = False
         if location in SUPPORTS:
-            depths[SUPPORTS.index(location)] = float(rng.choice(config.depths_m))
+            depths[SUPPORTS.index(location)], continuous = depth()
         elif location == "several":
             chosen = rng.choice(3, size=int(rng.integers(2, 4)), replace=False)
             uniform = bool(rng.integers(0, 2))  # half like the paper's case D (one depth), half mixed
-            d0 = float(rng.choice(config.depths_m))
+            d0, continuous = depth()
             for k in chosen:
-                depths[int(k)] = d0 if uniform else float(rng.choice(config.depths_m))
+                depths[int(k)] = d0 if uniform else depth()[0]
         jobs.append(
             Job(
                 index=i,
@@ -114,6 +192,9 @@ def draw_jobs(config: StudyConfig) -> list[Job]:
                 seed=int(rng.integers(0, 2**31)),
                 location=location,
                 depths_m=(depths[0], depths[1], depths[2]),
+                bridge=bridge,
+                truth=bridges[bridge],
+                continuous=continuous,
             )
         )
     return jobs
@@ -180,9 +261,10 @@ def _run_job(job: Job, ssi: bool) -> JobResult:
     t0 = time.perf_counter()
     out = JobResult(job)
     try:
-        p = Pass(job.spec)
+        p = Pass(job.spec, bridge=job.bridge_config)
         r = p.run()
         ref = design_frequencies_hz()
+        learnt = dict(job.reference_hz) or None
         windows = {}
         for s, sw in sensor_windows(
             r.accel, [s.name for s in p.sim.sensors], job.snr, job.seed, FS, reference_power()
@@ -190,30 +272,28 @@ def _run_job(job: Job, ssi: bool) -> JobResult:
             if sw.departure_index is not None and sw.window is not None:
                 out.departure_error_s[s] = sw.departure_index / FS - r.departure_time
                 windows[s] = sw.window
+        pencil = Locator(ref, LocatorConfig(), learnt_hz=learnt)
         for method in ("pencil", "fft"):
-            loc = Locator(ref, LocatorConfig(method=method))
+            loc = Locator(ref, LocatorConfig(method=method), learnt_hz=learnt)
             found = loc.identify_all(windows, FS)
             out.estimates[method] = list(found)
-        # The paper's method: the largest bin of the window's spectrum, no interpolation.
+        # The paper's method: the largest bin of the window's spectrum, no interpolation — in the
+        # pencil's own bands, with its exclusions (where it found them in this window).
+        seen = {m.mode: e.frequency_hz for m, e in zip(PLAN, out.estimates["pencil"], strict=True) if e}
         plain: list[ModalEstimate | None] = []
         for m in PLAN:
-            f0, x = ref[m.mode], windows.get(m.sensor)
-            e = (
-                None
-                if x is None
-                else fft_peak(x[: round(32 * FS)], FS, (m.band[0] * f0, m.band[1] * f0), False)
-            )
-            plain.append(e)
+            band, exclude = pencil.bands(m, seen)
+            x = windows.get(m.sensor)
+            plain.append(None if x is None else fft_peak(x[: round(32 * FS)], FS, band, False, exclude))
         out.estimates["fft_plain"] = plain
         if ssi and _have_pyoma2():
             ssi_est: list[ModalEstimate | None] = []
             for m in PLAN:
-                f0 = ref[m.mode]
+                band, _ = pencil.bands(m, seen)
+                f0 = (pencil.learnt_hz or ref)[m.mode]
                 x = windows.get(m.sensor)
                 ssi_est.append(
-                    None
-                    if x is None
-                    else _ssi_cov(x, FS, (m.band[0] * f0, m.band[1] * f0), m.fs_hz, m.window_s, f0, m.orders)
+                    None if x is None else _ssi_cov(x, FS, band, m.fs_hz, m.window_s, f0, m.orders)
                 )
             out.estimates["ssi"] = ssi_est
     except Exception as exc:  # a failed pass is reported, never silently dropped
@@ -287,17 +367,54 @@ def dask_runner(address: str) -> Runner:
 
 
 def run_study(config: StudyConfig, runner: Runner | None = None, progress: bool = True) -> list[JobResult]:
-    """All the study's passes, in pass order (whatever order the runner finished them in)."""
+    """All the study's passes, in pass order (whatever order the runner finished them in).
+
+    Two phases, as on a real bridge: the baseline passes (searched with the learning bands), then
+    the test passes, each identified in the bands its bridge's baseline learnt.
+    """
     from scourwatch.progress import progress as bar_for
 
     jobs = draw_jobs(config)
     runner = runner or local_runner()
     results: dict[int, JobResult] = {}
+    baseline = [j for j in jobs if j.role == "baseline"]
     with bar_for(len(jobs), "study passes", "passes", disable=not progress) as bar:
-        for r in runner(jobs, config.ssi):
+        for r in runner(baseline, config.ssi):
+            results[r.job.index] = r
+            bar.update(1)
+        learnt = {b: _learnt_reference(config, [results[j.index] for j in baseline if j.bridge == b])
+                  for b in range(config.n_bridges)}  # fmt: skip
+        tests = [
+            dataclasses.replace(j, reference_hz=tuple(sorted(learnt[j.bridge].items())))
+            for j in jobs
+            if j.role == "test"
+        ]
+        for r in runner(tests, config.ssi):
             results[r.job.index] = r
             bar.update(1)
     return [results[j.index] for j in jobs]
+
+
+def _learnt_reference(config: StudyConfig, baseline: list[JobResult]) -> dict[str, float]:
+    """Where one bridge's baseline (the pencil's) puts the bands."""
+    loc = _locator(config, "pencil", update_model=False)
+    for r in baseline:
+        if not r.error:
+            loc.decide(r.estimates["pencil"])
+    return dict(loc.learnt_hz or design_frequencies_hz())
+
+
+def _locator(config: StudyConfig, method: str, update_model: bool = True) -> Locator:
+    return Locator(
+        design_frequencies_hz(),
+        LocatorConfig(
+            baseline_passes=config.baseline_passes,
+            false_alarm_rate=config.false_alarm_rate,
+            method=method,
+            local_floor_percent=config.local_floor_percent,
+            update_model=update_model,
+        ),
+    )
 
 
 # -- decisions -----------------------------------------------------------------------------------
@@ -314,6 +431,10 @@ class Outcome:
     error: str = ""
     undecided: str = ""
     """Why the locator gave no decision, or why its alarm was no alert (``WindowResult.undecided``)."""
+    located_without_m6: bool | None = None
+    """0.5 m at the pier only: located again with M6 withheld (does M6 carry the location?)."""
+    fitted: dict[str, float] = field(default_factory=dict)
+    """The factors the locator's model update found for this pass's bridge."""
 
     @property
     def correct(self) -> bool:
@@ -323,17 +444,30 @@ class Outcome:
         )
 
 
-def decide(results: list[JobResult], config: StudyConfig, method: str = "pencil") -> list[Outcome]:
-    """Baseline from the healthy passes, then every test pass through the locator's decision."""
-    loc = Locator(
-        design_frequencies_hz(),
-        LocatorConfig(
-            baseline_passes=config.baseline_passes,
-            false_alarm_rate=config.false_alarm_rate,
-            method=method,
-            local_floor_percent=config.local_floor_percent,
-        ),
-    )
+def decide(
+    results: list[JobResult], config: StudyConfig, method: str = "pencil", workers: int | None = None
+) -> list[Outcome]:
+    """Per bridge: its baseline from its healthy passes (and the model updated to it), then each
+    of its test passes through the locator's decision. Bridges are independent, so they are
+    decided in parallel (fork); the outcomes come back in pass order."""
+    by_bridge: dict[int, list[JobResult]] = {}
+    for r in results:
+        by_bridge.setdefault(r.job.bridge, []).append(r)
+    n = min(workers or os.cpu_count() or 1, len(by_bridge))
+    args = [(rs, config, method) for rs in by_bridge.values()]
+    if n <= 1:
+        parts = [_decide_bridge(a) for a in args]
+    else:
+        ctx = multiprocessing.get_context("fork")
+        with ProcessPoolExecutor(max_workers=n, mp_context=ctx, initializer=_one_blas_thread) as pool:
+            parts = list(pool.map(_decide_bridge, args))
+    outcomes = [o for part in parts for o in part]
+    return sorted(outcomes, key=lambda o: o.job.index)
+
+
+def _decide_bridge(args: tuple[list[JobResult], StudyConfig, str]) -> list[Outcome]:
+    results, config, method = args
+    loc = _locator(config, method)
 
     def found(r: JobResult) -> list[ModalEstimate | None]:
         return r.estimates[method]
@@ -349,6 +483,11 @@ def decide(results: list[JobResult], config: StudyConfig, method: str = "pencil"
             continue
         loc.reset_persistence()  # passes of the study are independent bridges in time
         res = loc.decide(found(r))
+        without_m6 = None
+        if r.job.location == "pier" and not r.job.continuous and r.job.depths_m[1] == 0.5:
+            blind = [None if m.mode == "M6" else e for m, e in zip(PLAN, found(r), strict=True)]
+            loc.reset_persistence()
+            without_m6 = loc.decide(blind).location == "pier"
         outcomes.append(
             Outcome(
                 r.job,
@@ -360,14 +499,38 @@ def decide(results: list[JobResult], config: StudyConfig, method: str = "pencil"
                 res.z_scores,
                 res.shifts_percent,
                 undecided=res.undecided,
+                located_without_m6=without_m6,
+                fitted=dict(loc.update.factors) if loc.update else {},
             )
         )
     return outcomes
 
 
+CONTINUOUS_BINS_M: tuple[tuple[float, float], ...] = ((0.25, 0.5), (0.5, 1.0), (1.0, 2.0), (2.0, 5.0))
+
+
+def _depth_stats(errors: list[tuple[float, float]]) -> dict[str, float]:
+    """Unclipped depth error (estimate − truth, m) and the coverage of the reported ±1σ."""
+    if not errors:
+        return {"n": 0}
+    e = np.array([x for x, _ in errors])
+    sg = np.array([y for _, y in errors])
+    a = np.abs(e)
+    return {
+        "n": int(e.size),
+        "rmse_m": float(np.sqrt(np.mean(e**2))),
+        "bias_m": float(np.mean(e)),
+        "median_abs_m": float(np.median(a)),
+        "p90_abs_m": float(np.percentile(a, 90)),
+        "within_0.25m": float(np.mean(a <= 0.25)),
+        "coverage_1sigma": float(np.mean(a <= np.nan_to_num(sg))),
+    }
+
+
 def summary(outcomes: list[Outcome]) -> dict[str, Any]:
-    """The numbers the issue asks for: detection per depth and location, false alarms, depth error."""
+    """The numbers the issues ask for: detection per depth and location, false alarms, depth error."""
     by: dict[str, dict[str, list[bool]]] = {}
+    cont: dict[str, list[bool]] = {}
     mixed: list[bool] = []
     healthy = [o for o in outcomes if o.job.location == "none" and o.location != "error"]
     for o in outcomes:
@@ -377,13 +540,22 @@ def summary(outcomes: list[Outcome]) -> dict[str, Any]:
         if len(scoured) > 1:
             mixed.append(o.correct)  # several supports at different depths: reported apart
             continue
-        by.setdefault(f"{scoured.pop():g}", {}).setdefault(o.job.location, []).append(o.correct)
-    depth_errors = []
+        d = scoured.pop()
+        if o.job.continuous:
+            for lo, hi in CONTINUOUS_BINS_M:
+                if lo <= d < hi or (hi == CONTINUOUS_BINS_M[-1][1] and d == hi):
+                    cont.setdefault(f"{lo:g}–{hi:g}", []).append(o.correct)
+            cont.setdefault("all", []).append(o.correct)
+            continue
+        by.setdefault(f"{d:g}", {}).setdefault(o.job.location, []).append(o.correct)
+    errors: dict[str, list[tuple[float, float]]] = {"all": []}
     for o in outcomes:
         if o.correct and o.job.location != "none":
             for s, d in zip(SUPPORTS, o.job.depths_m, strict=True):
                 if d > 0:
-                    depth_errors.append(o.depths_m.get(s, 0.0) - d)
+                    pair = (o.depths_m.get(s, 0.0) - d, o.depth_sigma_m.get(s, math.nan))
+                    errors["all"].append(pair)
+                    errors.setdefault(o.job.truth[4], []).append(pair)
     rates = {
         d: {
             loc: {"n": len(v), "located": int(sum(v)), "rate": sum(v) / len(v)}
@@ -398,64 +570,102 @@ def summary(outcomes: list[Outcome]) -> dict[str, Any]:
         }
         for d, m in rates.items()
     }
-    de = np.abs(np.array(depth_errors)) if depth_errors else np.array([])
+    stats = _depth_stats(errors["all"])
+    pier05 = [o.located_without_m6 for o in outcomes if o.located_without_m6 is not None]
+    pier05_with = [o.correct for o in outcomes if o.located_without_m6 is not None]
+    fa = sum(o.location != "none" for o in healthy)
+    fa_lo, fa_hi = clopper_pearson(fa, len(healthy)) if healthy else (math.nan, math.nan)
     return {
         "test_passes": len(outcomes),
         "errors": sum(o.location == "error" for o in outcomes),
         "healthy_passes": len(healthy),
-        "false_alarms": sum(o.location != "none" for o in healthy),
-        "false_alarm_rate": sum(o.location != "none" for o in healthy) / max(1, len(healthy)),
+        "false_alarms": fa,
+        "false_alarm_rate": fa / max(1, len(healthy)),
+        "false_alarm_ci95": [fa_lo, fa_hi],
         "located": rates,
         "located_per_depth": per_depth,
+        "located_continuous": {
+            k: {"n": len(v), "located": int(sum(v)), "rate": sum(v) / len(v)} for k, v in cont.items()
+        },
         "mixed_depths": {
             "n": len(mixed),
             "located": int(sum(mixed)),
             "rate": sum(mixed) / max(1, len(mixed)),
         },
-        "depth_within_0.25m": float(np.mean(de <= 0.25)) if de.size else math.nan,
-        "depth_abs_error_median_m": float(np.median(de)) if de.size else math.nan,
-        "depth_cases": int(de.size),
+        "pier_0.5m_with_and_without_M6": {
+            "n": len(pier05),
+            "with_M6": int(sum(pier05_with)),
+            "without_M6": int(sum(pier05)),
+        },
+        "depth_error": {k: _depth_stats(v) for k, v in errors.items()},
+        "depth_within_0.25m": stats.get("within_0.25m", math.nan),
+        "depth_abs_error_median_m": stats.get("median_abs_m", math.nan),
+        "depth_cases": stats["n"],
+    }
+
+
+def departure_spread(results: list[JobResult]) -> dict[str, float]:
+    """Detected − true departure time over every pass and sensor, s: the distribution the README
+    quotes (percentiles), and the share of sensor windows with a departure found."""
+    e = np.array([v for r in results if not r.error for v in r.departure_error_s.values()])
+    windows = sum(len(SENSOR_NAMES) for r in results if not r.error)
+    if not e.size:
+        return {"n": 0, "found_share": 0.0}
+    p = np.percentile(e, [1, 5, 50, 95, 99])
+    return {
+        "n": int(e.size),
+        "found_share": float(e.size / max(1, windows)),
+        "min_s": float(e.min()),
+        "p1_s": float(p[0]),
+        "p5_s": float(p[1]),
+        "median_s": float(p[2]),
+        "p95_s": float(p[3]),
+        "p99_s": float(p[4]),
+        "max_s": float(e.max()),
     }
 
 
 METHODS = ("pencil", "ssi", "fft", "fft_plain")
 
 
-@lru_cache(maxsize=1)
-def clean_truth() -> tuple[float, ...]:
-    """Each tracked mode's frequency in the simulated signal itself: the pencil on a noise-free
-    healthy pass from the true departure (the integrator's own period elongation included)."""
-
-    r = Pass(PassSpec(60.0, "A", 0)).run()
+@lru_cache(maxsize=64)
+def clean_truth(truth: Truth = DESIGN_TRUTH) -> tuple[float, ...]:
+    """Each tracked mode's frequency in one bridge's simulated signal itself: the pencil on a
+    noise-free healthy pass from the true departure (the integrator's own period elongation
+    included), searched with the learning bands."""
+    job = Job(0, "baseline", 60.0, "A", 1.0, 10.0, 0, "none", (0.0, 0.0, 0.0), truth=truth)
+    p = Pass(PassSpec(60.0, "A", 0), bridge=job.bridge_config)
+    r = p.run()
     i0 = int(np.ceil(r.departure_time * FS))
-    windows = {s.name: r.accel[i0:, j] for j, s in enumerate(Pass(PassSpec()).sim.sensors)}
+    windows = {s.name: r.accel[i0:, j] for j, s in enumerate(p.sim.sensors)}
     found = Locator(design_frequencies_hz(), LocatorConfig()).identify_all(windows, FS)
     return tuple(math.nan if e is None else e.frequency_hz for e in found)
 
 
 def scatter_table(results: list[JobResult]) -> dict[str, dict[str, float]]:
     """Per tracked mode and method on the healthy test windows: scatter (std) and RMS error against
-    the noise-free truth, both % of the truth. RMS error is the fair measure for plain FFT peaks,
-    which land on the same bin every time (no scatter) yet up to half a bin off."""
+    the noise-free truth of each pass's own bridge, both % of it. RMS error is the fair measure
+    for plain FFT peaks, which land on the same bin every time (no scatter) yet up to half a bin off."""
 
-    truth = clean_truth()
     healthy = [r for r in results if not r.error and r.job.location == "none" and r.job.role == "test"]
+    truths = {r.job.truth: clean_truth(r.job.truth) for r in healthy}
+    design = clean_truth(DESIGN_TRUTH)
     table: dict[str, dict[str, float]] = {}
     for k, m in enumerate(PLAN):
-        row: dict[str, float] = {"truth_hz": truth[k]}
+        row: dict[str, float] = {
+            "truth_hz": design[k] if len(truths) != 1 else next(iter(truths.values()))[k]
+        }
         for method in METHODS:
             v = np.array(
                 [
-                    e.frequency_hz
+                    (e.frequency_hz - truths[r.job.truth][k]) / truths[r.job.truth][k]
                     for r in healthy
                     if method in r.estimates and (e := r.estimates[method][k]) is not None
                 ]
             )
             ok = v.size > 2
-            row[method] = float(100 * np.std(v, ddof=1) / truth[k]) if ok else math.nan
-            row[f"{method}_rmse"] = (
-                float(100 * np.sqrt(np.mean((v - truth[k]) ** 2)) / truth[k]) if ok else math.nan
-            )
+            row[method] = float(100 * np.std(v, ddof=1)) if ok else math.nan
+            row[f"{method}_rmse"] = float(100 * np.sqrt(np.mean(v**2))) if ok else math.nan
             row[f"{method}_n"] = int(v.size)
         table[f"{m.mode}@{m.sensor}"] = row
     return table
@@ -463,7 +673,13 @@ def scatter_table(results: list[JobResult]) -> dict[str, dict[str, float]]:
 
 # -- verdicts ------------------------------------------------------------------------------------
 LOCATED_TARGETS: dict[str, float] = {"5": 1.0, "1": 0.99, "0.5": 0.95}
-"""Located share wanted per depth (issue 6)."""
+"""Located share wanted per depth (issue 6), on the design model."""
+RANDOM_LOCATED_TARGETS: dict[str, float] = {"1": 0.95, "0.5": 0.85}
+"""Located share wanted per depth when the field is not the model (issue 12)."""
+DEPTH_RMSE_MAX_M: dict[str, float] = {"original": 0.3, "all": 0.6}
+"""Unclipped depth RMSE wanted (issue 12): the original profile, and over both."""
+COVERAGE_1SIGMA: tuple[float, float] = (0.60, 0.75)
+"""Share of located depths within their reported ±1σ (a Gaussian gives 68 %)."""
 FALSE_ALARM_MAX = 0.01
 """Largest observed false-alarm share of the healthy test passes."""
 DEPTH_WITHIN_MIN = 0.9
@@ -501,10 +717,12 @@ def _rate_verdict(target: str, want: float, k: int, n: int, measured: str, at_mo
     return Verdict(target, wanted, measured, met)
 
 
-def verdicts(summ: dict[str, Any], table: dict[str, dict[str, float]]) -> list[Verdict]:
+def verdicts(
+    summ: dict[str, Any], table: dict[str, dict[str, float]], truth: str = "design"
+) -> list[Verdict]:
     """Each target of the study judged on its numbers (``summary``, ``scatter_table``)."""
     out = []
-    for d, want in LOCATED_TARGETS.items():
+    for d, want in (RANDOM_LOCATED_TARGETS if truth == "random" else LOCATED_TARGETS).items():
         got = summ["located_per_depth"].get(d)
         if got:
             k = round(got["rate"] * got["n"])
@@ -530,7 +748,42 @@ def verdicts(summ: dict[str, Any], table: dict[str, dict[str, float]]) -> list[V
             f"{100 * summ['false_alarm_rate']:.1f} % ({fa_k}/{fa_n}; 95 % CI {100 * lo:.1f}–{100 * hi:.1f} %)"
         )
         out.append(_rate_verdict("false alarms", FALSE_ALARM_MAX, fa_k, fa_n, measured, at_most=True))
-    if summ["depth_cases"]:
+    cont = summ.get("located_continuous", {}).get("all")
+    if cont:
+        out.append(
+            Verdict(
+                "continuous depths U(0.25, 5) m located",
+                "–",
+                f"{100 * cont['rate']:.1f} % ({cont['located']}/{cont['n']})",
+                None,
+            )
+        )
+    if truth == "random":
+        for profile, want in DEPTH_RMSE_MAX_M.items():
+            st = summ["depth_error"].get(profile, {"n": 0})
+            if st["n"]:
+                which = "both profiles" if profile == "all" else f"{profile} profile"
+                out.append(
+                    Verdict(
+                        f"depth RMSE, unclipped ({which})",
+                        f"≤ {want:g} m",
+                        f"{st['rmse_m']:.3f} m over {st['n']} supports (median |e| "
+                        f"{st['median_abs_m']:.3f}, 90th pct {st['p90_abs_m']:.3f} m)",
+                        st["rmse_m"] <= want,
+                    )
+                )
+        st = summ["depth_error"]["all"]
+        if st["n"]:
+            lo, hi = COVERAGE_1SIGMA
+            out.append(
+                Verdict(
+                    "located depths within their reported ±1σ",
+                    f"{100 * lo:g}–{100 * hi:g} %",
+                    f"{100 * st['coverage_1sigma']:.1f} % of {st['n']}",
+                    lo <= st["coverage_1sigma"] <= hi,
+                )
+            )
+    if summ["depth_cases"] and truth == "design":
         dw, nd = summ["depth_within_0.25m"], summ["depth_cases"]
         measured = (
             f"{100 * dw:.1f} % of {nd} supports (median error {summ['depth_abs_error_median_m']:.3f} m)"

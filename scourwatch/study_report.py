@@ -20,6 +20,7 @@ from scourwatch.study import (
     StudyConfig,
     Verdict,
     clean_truth,
+    departure_spread,
     fig13_change,
     scatter_table,
     summary,
@@ -186,7 +187,8 @@ def write_report(
     out.mkdir(parents=True, exist_ok=True)
     summ = summary(outcomes)
     table = scatter_table(results)
-    judged = verdicts(summ, table)
+    judged = verdicts(summ, table, config.truth)
+    summ["departure_error_s"] = departure_spread(results)
     confusion = plot_confusion(outcomes, out / "confusion.png")
     plot_detection(summ, out / "detection.png")
     plot_depth(outcomes, out / "depth.png")
@@ -201,6 +203,7 @@ def write_report(
         *_header_lines(config, results, outcomes, wall_s, runner),
         *_target_lines(judged),
         *_location_lines(summ, confusion, outcomes),
+        *_field_lines(config, summ, outcomes),
         *_identification_lines(table),
         *_fig13_lines(change),
         *_run_lines(results),
@@ -235,6 +238,22 @@ def _header_lines(
         f"{', '.join(f'{d:g}' for d in config.depths_m)} m). Runner: {runner}; wall time {wall_s:.0f} s "
         f"({wall_s / max(1, len(results)):.2f} s per pass). "
         f"Generated {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}.",
+        "",
+        (
+            f"Truth: **random** — {config.bridges} bridges drawn (soil ×{config.soil_factor[0]:g}–"
+            f"{config.soil_factor[1]:g}, deck and substructure E ×{config.E_factor[0]:g}–"
+            f"{config.E_factor[1]:g}, "
+            f"mass ×{config.bridge_mass_factor[0]:g}–{config.bridge_mass_factor[1]:g}, either soil profile), "
+            f"{config.baseline_passes} baseline passes each; the locator knows only the design model; "
+            f"half the scoured depths continuous U({config.continuous_depths_m[0]:g}, "
+            f"{config.continuous_depths_m[1]:g}) m."
+            if config.truth == "random"
+            else "Truth: **design** — every pass on the design model itself (depths on the 0.5 m grid)."
+        ),
+        "",
+        "Seeds this report was ever generated on: "
+        f"{', '.join(map(str, [*config.seed_history, config.seed]))} "
+        f"(this run: seed {config.seed}).",
         "",
         "Method: each pass runs the graph's cores (VBI → seeded noise at the pass's SNR → departure detector "
         "→ stabilised matrix pencil); the alarm is a one-sided Student-t test per mode at a "
@@ -286,6 +305,65 @@ def _location_lines(summ: dict[str, Any], confusion: np.ndarray, outcomes: list[
     else:
         lines.append("Every test pass was located correctly (healthy passes: no alarm).")
     return [*lines, "", "## Depth", "", "![depth](depth.png)", ""]
+
+
+def _field_lines(config: StudyConfig, summ: dict[str, Any], outcomes: list[Outcome]) -> list[str]:
+    """The field-realism tables: bridges and their fitted factors, continuous depths, unclipped
+    depth error per soil profile, 0.5 m at the pier without M6, departure errors."""
+    lines = ["", "## The field is not the model", ""]
+    bridges: dict[int, Outcome] = {}
+    for o in outcomes:
+        bridges.setdefault(o.job.bridge, o)
+    lines += [
+        "Each study bridge (truth, drawn) and the factors the locator's model update fitted to its "
+        f"{config.baseline_passes}-pass baseline:",
+        "",
+        "| bridge | soil (fit) | deck E (fit) | substructure E (fit) | mass (fit) | soil profile |",
+        "|---|---|---|---|---|---|",
+    ]
+    names = ("soil_stiffness_factor", "deck_E_factor", "substructure_E_factor", "mass_factor")
+    for b, o in sorted(bridges.items()):
+        cells = [
+            f"{o.job.truth[k]:.3f} ({o.fitted[n]:.3f})" if n in o.fitted else f"{o.job.truth[k]:.3f} (–)"
+            for k, n in enumerate(names)
+        ]
+        lines.append(f"| {b} | " + " | ".join(cells) + f" | {o.job.truth[4]} |")
+    cont = summ.get("located_continuous", {})
+    if cont:
+        lines += ["", "Continuous depths (one support), located:", "", "| depth | located |", "|---|---|"]
+        for k, v in cont.items():
+            lines.append(f"| {k} m | {100 * v['rate']:.1f} % ({v['located']}/{v['n']}) |")
+    lines += [
+        "",
+        "Depth error of the located supports, estimate − truth, unclipped:",
+        "",
+        "| soil profile | supports | RMSE | bias | median abs | 90th pct abs | within ±0.25 m | within ±1σ |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for k, st in summ["depth_error"].items():
+        if st["n"]:
+            lines.append(
+                f"| {k} | {st['n']} | {st['rmse_m']:.3f} m | {st['bias_m']:+.3f} m "
+                f"| {st['median_abs_m']:.3f} m | {st['p90_abs_m']:.3f} m "
+                f"| {100 * st['within_0.25m']:.1f} % | {100 * st['coverage_1sigma']:.1f} % |"
+            )
+    p5 = summ["pier_0.5m_with_and_without_M6"]
+    if p5["n"]:
+        lines += [
+            "",
+            f"0.5 m at the pier: located {p5['with_M6']}/{p5['n']} with M6, {p5['without_M6']}/{p5['n']} "
+            "with M6 withheld (what M6 itself carries).",
+        ]
+    dep = summ.get("departure_error_s", {})
+    if dep.get("n"):
+        lines += [
+            "",
+            f"Departure detection: {100 * dep['found_share']:.1f} % of sensor windows; detected − true "
+            f"departure over {dep['n']} windows: median {dep['median_s']:+.3f} s, 5–95 % "
+            f"{dep['p5_s']:+.3f}…{dep['p95_s']:+.3f} s, 1–99 % {dep['p1_s']:+.3f}…{dep['p99_s']:+.3f} s, "
+            f"range {dep['min_s']:+.3f}…{dep['max_s']:+.3f} s.",
+        ]
+    return lines
 
 
 def _identification_lines(table: dict[str, dict[str, float]]) -> list[str]:

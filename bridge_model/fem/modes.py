@@ -78,6 +78,19 @@ def lowest_modes(model: BridgeModel, n_modes: int = 12) -> Modes:
     return Modes(np.sqrt(w2) / (2.0 * math.pi), phi, energy_shares(model, phi))
 
 
+def labelled_frequencies(model: BridgeModel) -> dict[str, float]:
+    """M1–M6 (Hz) by the energy rule from the lowest 12 modes, or 24 when scour or a bridge's
+    factors push a labelled mode above the 12th."""
+    for n in (12, 24, 48):
+        modes = lowest_modes(model, min(n, model.dof_active - 1))
+        try:
+            return {m: float(modes.frequencies_hz[i]) for m, i in label_modes(modes).items()}
+        except ValueError:
+            if n == 48:
+                raise
+    raise AssertionError("unreachable")
+
+
 def energy_shares(model: BridgeModel, phi: NDArray[np.float64]) -> NDArray[np.float64]:
     """Kinetic-energy fraction per category: e = φ ⊙ (Mφ) summed over each category's DOFs."""
     e = phi * (model.M @ phi)
