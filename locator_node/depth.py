@@ -39,9 +39,9 @@ class Inversion:
     """Per support: continuous depth estimate (0 where not scoured)."""
     sigma_m: dict[str, float]
     grid_depths_m: dict[str, float]
-    """The best grid state (whole spring pairs)."""
+    """Where the refinement of the chosen supports started (0 where not scoured)."""
     chi2: float
-    """χ² of the best grid state plus the support penalty (what the candidates are ranked by)."""
+    """Fit χ² plus the support penalty: what the candidate sets are ranked by."""
     chi2_fit: float
     """χ² of the refined (continuous-depth) state alone: the goodness of fit."""
     residual_z: dict[str, float]
@@ -139,37 +139,48 @@ def invert(
     return replace(best, depths_m=depths, sigma_m=sigma)
 
 
+REFINED_SETS = 3
+"""Support sets refined per inversion (the best by their starting χ²): a continuous depth is far
+from the grid, so starting χ² only ranks; the refined fit decides."""
+MIN_START_M = 0.25
+
+
+def _start(model: ShiftModel, support: str, obs: dict[str, Observation]) -> float:
+    """A support's starting depth: where its local mode's (else M1's) shift alone would put it."""
+    for mode in (LOCAL_MODE[support], "M1"):
+        if mode in obs:
+            return max(MIN_START_M, model.depth_from(support, mode, obs[mode].shift_percent))
+    return 1.0
+
+
 def _invert_one(
     model: ShiftModel, obs: dict[str, Observation], model_error: float, penalty: float
 ) -> Inversion:
-    grid = model.grid
-    candidates: dict[str, set[float]] = {s: {0.0} for s in SUPPORTS}
-    for s in SUPPORTS:
-        for mode in (LOCAL_MODE[s], "M1"):
-            if mode in obs:
-                d = model.depth_from(s, mode, obs[mode].shift_percent)
-                k = int(np.searchsorted(grid, d))
-                for j in (k - 1, k, k + 1):
-                    if 0 <= j < grid.size:
-                        candidates[s].add(float(grid[j]))
-    scored = []
-    for lhs, pier, rhs in product(*(sorted(candidates[s]) for s in SUPPORTS)):
-        combo = (lhs, pier, rhs)
-        if any(combo):
-            n_scoured = sum(d > 0 for d in combo)
-            scored.append((_chi2(model, combo, obs, model_error) + penalty * n_scoured, combo))
-    scored.sort()
-    chi2, best = scored[0]
-    best_set = tuple(d > 0 for d in best)
-    other = next((c for c, combo in scored if tuple(d > 0 for d in combo) != best_set), math.inf)
-    confidence = 1.0 / (1.0 + math.exp(-min(0.5 * (other - chi2), 700.0)))
-    depths, sigma, residual_z = _refine(model, best, obs, model_error)
+    """Every non-empty set of supports starts where each member's own curve puts it; the best
+    few by starting χ² are refined over continuous depths and ranked by fit χ² + penalty."""
+    start = {s: _start(model, s, obs) for s in SUPPORTS}
+    sets = [c for c in product((False, True), repeat=len(SUPPORTS)) if any(c)]
+    starts = []
+    for chosen in sets:
+        combo = tuple(start[s] if on else 0.0 for s, on in zip(SUPPORTS, chosen, strict=True))
+        starts.append((_chi2(model, combo, obs, model_error) + penalty * sum(chosen), combo))
+    starts.sort()
+    refined = []
+    for _, combo in starts[:REFINED_SETS]:
+        depths, sigma, residual_z = _refine(model, combo, obs, model_error)
+        fit = float(sum(z * z for z in residual_z.values()))
+        refined.append((fit + penalty * sum(d > 0 for d in combo), fit, combo, depths, sigma, residual_z))
+    refined.sort(key=lambda r: r[0])
+    score, fit, combo, depths, sigma, residual_z = refined[0]
+    others = [r[0] for r in refined[1:]] + [c for c, _ in starts[REFINED_SETS:]]
+    other = min(others, default=math.inf)
+    confidence = 1.0 / (1.0 + math.exp(-min(0.5 * (other - score), 700.0)))
     return Inversion(
         depths_m=dict(zip(SUPPORTS, depths, strict=True)),
         sigma_m=dict(zip(SUPPORTS, sigma, strict=True)),
-        grid_depths_m=dict(zip(SUPPORTS, best, strict=True)),
-        chi2=chi2,
-        chi2_fit=float(sum(z * z for z in residual_z.values())),
+        grid_depths_m=dict(zip(SUPPORTS, combo, strict=True)),
+        chi2=score,
+        chi2_fit=fit,
         residual_z=residual_z,
         confidence=confidence,
     )
