@@ -71,6 +71,24 @@ class Baseline:
             return None
         return self._stats(v, all(math.isfinite(s) and s > 0 for _, s in v))[0] if len(v) > 1 else v[0][0]
 
+    def screen(self, sensor: str, mode: str, lo_factor: float, hi_factor: float) -> list[float]:
+        """Drop the healthy windows outside [lo, hi] × their median frequency, returning them.
+
+        Learning searches widely (the bridge is not the design model); a weakly excited window can
+        then yield a neighbour's or a noise pole. The band later windows are searched in, centred
+        on the median, is what a healthy window of this mode must fall in.
+        """
+        v = self.samples.get(self.key(sensor, mode), [])
+        if len(v) < 3:
+            return []
+        med = float(sorted(f for f, _ in v)[len(v) // 2])
+        keep = [x for x in v if lo_factor * med <= x[0] <= hi_factor * med]
+        dropped = [x[0] for x in v if not lo_factor * med <= x[0] <= hi_factor * med]
+        if len(keep) >= 2:
+            self.samples[self.key(sensor, mode)] = keep
+            return dropped
+        return []
+
     def mean_sigma(self, sensor: str, mode: str) -> float:
         """1σ of the baseline mean, Hz (NaN with fewer than two windows)."""
         v = self.samples.get(self.key(sensor, mode), [])

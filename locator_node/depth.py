@@ -163,7 +163,8 @@ def _invert_one(
     starts = []
     for chosen in sets:
         combo = tuple(start[s] if on else 0.0 for s, on in zip(SUPPORTS, chosen, strict=True))
-        starts.append((_chi2(model, combo, obs, model_error) + penalty * sum(chosen), combo))
+        chi2 = _chi2(model, combo, obs, model_error)  # type: ignore[arg-type]
+        starts.append((chi2 + penalty * sum(chosen), combo))
     starts.sort()
     refined = []
     for _, combo in starts[:REFINED_SETS]:

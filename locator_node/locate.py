@@ -68,6 +68,9 @@ LEARNING_BAND = (0.7, 1.3)
 (soil uncertain by tens of percent moves the local modes by ≈ 5 %); afterwards each band sits on
 the frequency the baseline measured. Modes are told apart by the sensor that carries them and by
 the energy rule of ``free_decay_mode``; an excluded neighbour is taken where this window found it."""
+BASELINE_SCREEN = (0.95, 1.05)
+"""When learning ends, a healthy window more than 5 % from its mode's baseline median is dropped:
+healthy windows scatter by tenths of a percent, a misread pole by a neighbour's distance."""
 DECISION_MODES = ("M1", "M4", "M5", "M6")
 SUPPORT_OF = {mode: support for support, mode in LOCAL_MODE.items()}
 """The support each local mode reveals."""
@@ -172,6 +175,8 @@ class Locator:
         self.config = config or LocatorConfig()
         self.baseline = baseline or Baseline()
         self.plan = plan
+        self._given_model = shift_model
+        """A shift model handed in (tests): used as it is, never updated."""
         self._shift_models: list[ShiftModel] | None = None if shift_model is None else [shift_model]
         self._alarm_run = 0
         self.windows_learnt = max((self.baseline.count(m.sensor, m.mode) for m in plan), default=0)
@@ -179,6 +184,8 @@ class Locator:
         self.learnt_hz: dict[str, float] | None = dict(learnt_hz) if learnt_hz else None
         """Where the bands sit once the baseline is learnt (its means); None while learning."""
         self.update: ModelUpdate | None = None
+        self.screened: dict[str, list[float]] = {}
+        """Baseline windows dropped when learning ended (mode@sensor → their frequencies, Hz)."""
         if self.baseline.model is not None:
             self.update = ModelUpdate.from_json(self.baseline.model)
         if self.learnt_hz is None and not self.learning():
@@ -188,19 +195,26 @@ class Locator:
         """The baseline is complete: centre the bands on it and fit the model to it."""
         learnt = dict(self.reference_hz)
         measured: dict[str, tuple[float, float]] = {}
+        self.screened = {}
+        for m in self.plan:
+            dropped = self.baseline.screen(m.sensor, m.mode, *BASELINE_SCREEN)
+            if dropped:
+                self.screened[f"{m.mode}@{m.sensor}"] = dropped
         for m in self.plan:
             mu = self.baseline.mean(m.sensor, m.mode)
             if mu is not None and m.mode not in measured:
                 learnt[m.mode] = mu
                 measured[m.mode] = (mu, self.baseline.mean_sigma(m.sensor, m.mode))
         self.learnt_hz = learnt
-        if self.config.update_model and self.update is None and self._shift_models is None:
+        if self.config.update_model and self.update is None and self._given_model is None:
             try:
                 self.update = fit_factors(measured)
             except (ValueError, np.linalg.LinAlgError):
                 self.update = None
             if self.update is not None:
                 self.baseline.model = self.update.to_json()
+        if self._given_model is None:
+            self._shift_models = None  # built again from the update
 
     @property
     def shift_models(self) -> list[ShiftModel]:

@@ -245,11 +245,15 @@ class LocatorNode(ScourNode):
         self._worker.submit(self._decide_safely, pass_id, st, windows, problems, start, n)
 
     def _warm(self) -> None:
-        """Each support's shift-versus-depth curves (~0.5 s of eigen-solves), before the first alarm."""
-        model = self.locator.shift_model
-        for support in SUPPORTS:
-            for mode in ("M1", "M4", "M5", "M6"):
-                model.curve(support, mode)
+        """Each support's shift-versus-depth curves in every candidate model (a few seconds of
+        eigen-solves), before the first alarm; nothing while the baseline (and so the model) is
+        still being learnt."""
+        if self.locator.learning():
+            return
+        for model in self.locator.shift_models:
+            for support in SUPPORTS:
+                for mode in ("M1", "M4", "M5", "M6"):
+                    model.curve(support, mode)
 
     def _decide_safely(self, *args: Any) -> None:
         try:
@@ -307,9 +311,8 @@ class LocatorNode(ScourNode):
             m.sigma_hz, m.z = e.sigma_hz, e.z
             msg.estimates.append(m)
         self.publish(self.modes_pub, msg)
-        if result.learning and not self.locator.learning() and self.save_baseline:
-            self.locator.baseline.save(self.save_baseline)
-            self.get_logger().info(f"baseline learnt and saved to {self.save_baseline}")
+        if result.learning and not self.locator.learning():
+            self._report_learnt()
         if result.supports:
             alert = Alert(
                 pass_id=pass_id,
@@ -405,6 +408,33 @@ class LocatorNode(ScourNode):
                     return True
         return False
 
+    def _report_learnt(self) -> None:
+        """The baseline is complete: say what it learnt (bands, screened windows, model update)."""
+        loc = self.locator
+        for key, dropped in loc.screened.items():
+            self._note(f"baseline: {key}: {len(dropped)} window(s) dropped, > 5 % from the median")
+        if loc.update is not None:
+            self.get_logger().info(f"model updated to the baseline: {loc.update.summary()}")
+        else:
+            self.get_logger().info("baseline learnt; no model update (the design model is used)")
+        if self.save_baseline:
+            loc.baseline.save(self.save_baseline)
+            self.get_logger().info(f"baseline learnt and saved to {self.save_baseline}")
+        self._warm()
+
+    def _model_values(self) -> dict[str, Any]:
+        """The updated model on /diagnostics: factors, their σ, residual per mode."""
+        u = self.locator.update
+        if u is None:
+            return {"model": "design" if not self.locator.learning() else "learning"}
+        out: dict[str, Any] = {"model": "updated to the baseline"}
+        for k, v in u.factors.items():
+            out[f"model_{k}"] = f"{v:.4f}"
+            out[f"model_{k}_sigma"] = f"{u.sigma.get(k, math.nan):.4f}"
+        for m, r in u.residual_percent.items():
+            out[f"model_residual_{m}_percent"] = f"{r:+.3f}"
+        return out
+
     def _publish_status(self) -> None:
         now = time.monotonic()
         values: dict[str, Any] = {
@@ -417,6 +447,7 @@ class LocatorNode(ScourNode):
             "offline": ",".join(sorted(self.offline)) or "none",
             "decisions_pending": self._pending,
             "last_window": self.last_window or "none",
+            **self._model_values(),
         }
         for s in contract.SENSORS:
             silent = now - self.last_wall[s] if s in self.last_wall else math.inf
@@ -439,7 +470,13 @@ class LocatorNode(ScourNode):
         super().on_shutdown()
 
     def stats(self) -> dict[str, Any]:
-        return {**super().stats(), "blocks": dict(self.blocks), "windows": self.windows_done}
+        u = self.locator.update
+        return {
+            **super().stats(),
+            "blocks": dict(self.blocks),
+            "windows": self.windows_done,
+            "model_update": None if u is None else u.to_json(),
+        }
 
 
 def main(args: Any = None) -> int:

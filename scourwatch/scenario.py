@@ -120,7 +120,9 @@ class Scenario:
         return cls(world, snr, baseline, faults)
 
     def to_dict(self) -> dict[str, Any]:
+        truth = self.world.truth.as_dict()
         return {
+            **({"truth": truth} if self.world.truth != type(self.world.truth)() else {}),
             "seed": self.seed,
             "dt": self.dt,
             "free_vibration_s": self.free_vibration_s,

@@ -12,6 +12,8 @@ from pathlib import Path
 
 import pytest
 
+from bridge_model.names import SUPPORTS
+
 DATA = Path(__file__).parent / "data"
 SCOURWATCH = [sys.executable, "-m", "scourwatch"]
 
@@ -264,3 +266,54 @@ def test_default_run_listens_on_loopback_only(tmp_path):
     finally:
         p.send_signal(signal.SIGINT)
         p.communicate(timeout=30)
+
+
+@pytest.mark.parametrize(
+    "scenario,truth",
+    [("graph_truth_stiff.yaml", (1.2, 0.9)), ("graph_truth_soft.yaml", (0.8, 1.1))],
+)
+def test_a_bridge_unlike_its_design_model_is_learnt(tmp_path, scenario, truth):
+    """Issue 12: soil and deck E off the design model (only the sim knows): M4–M6 identified on
+    every pass (the learning bands find them, the learnt bands keep them), no healthy pass alarms,
+    and the model update fits soil within 5 % and deck E within 2 % of the truth."""
+    from scourwatch.bag.rosbag2 import decoded
+
+    r, alerts = run(tmp_path, scenario, "--bag", str(tmp_path / "bag"))
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert alerts == []
+    modes = [m for _, m in decoded(tmp_path / "bag", ["/scour/modes"])]
+    assert sorted(m.pass_id for m in modes) == list(range(6))
+    for m in modes:
+        valid = {(e.mode, e.sensor_id) for e in m.estimates if e.valid}
+        assert {("M4", "S1"), ("M5", "S3"), ("M6", "S4")} <= valid, (m.pass_id, valid)
+    truths = [m for _, m in decoded(tmp_path / "bag", ["/bridge/truth/bridge"])]
+    assert [(t.soil_stiffness_factor, t.deck_e_factor) for t in truths] == [truth]
+    stats = json.loads((tmp_path / "stats" / "scour_locator.json").read_text())
+    fitted = stats["model_update"]["factors"]
+    assert fitted["soil_stiffness_factor"] == pytest.approx(truth[0], rel=0.05)
+    assert fitted["deck_E_factor"] == pytest.approx(truth[1], rel=0.02)
+    log = (tmp_path / "logs" / "scour_locator.log").read_text()
+    assert "model updated to the baseline: soil_stiffness ×" in log
+
+
+def test_two_supports_scoured_together_are_located_with_three_baseline_passes(tmp_path):
+    """Issue 12: every pair of supports at 2 m and at 3 m, each located as that pair, depths
+    within 0.5 m, after a 3-pass baseline (the old per-support charge, a Student-t threshold at
+    2 dof squared, ≈ 2000 χ², reported one support at a wrong depth)."""
+    r, alerts = run(tmp_path, "graph_pairs.yaml")
+    assert r.returncode == 0, r.stdout + r.stderr
+    by_pass = {a["pass"]: a for a in alerts}
+    want = {
+        3: {"lhs": 2.0, "pier": 2.0},
+        4: {"lhs": 2.0, "rhs": 2.0},
+        5: {"pier": 2.0, "rhs": 2.0},
+        6: {"lhs": 3.0, "pier": 3.0},
+        7: {"lhs": 3.0, "rhs": 3.0},
+        8: {"pier": 3.0, "rhs": 3.0},
+    }
+    assert set(by_pass) == set(want), by_pass
+    for p, depths in want.items():
+        a = by_pass[p]
+        assert a["location"] == "several" and a["supports"] == sorted(depths, key=SUPPORTS.index), a
+        for s, d in depths.items():
+            assert a["depths_m"][s] == pytest.approx(d, abs=0.5), a

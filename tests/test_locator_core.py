@@ -34,10 +34,16 @@ def test_pencil_recovers_two_modes_one_fft_bin_apart():
     assert len(f) >= 2
     assert min(abs(np.array(f) - f1)) < 2e-3 and min(abs(np.array(f) - f2)) < 2e-3
     assert explained > 0.99
-    # The FFT sees one merged peak between them.
+    # The FFT sees one merged peak strictly between them, ≥ 5 mHz from each; alone, the first
+    # mode's peak is found within 5 mHz (the control: the merge is what moves it).
     fft = fft_peak(x, FS, (1.3, 1.6))
     assert fft is not None
-    assert min(abs(fft.frequency_hz - f1), abs(fft.frequency_hz - f2)) > 5e-3
+    assert f1 + 5e-3 < fft.frequency_hz < f2 - 5e-3
+    alone = decay(t, f1, 0.005)
+    alone_fft = fft_peak(
+        alone + np.random.default_rng(0).normal(0, 0.05 * alone.std(), t.size), FS, (1.3, 1.6)
+    )
+    assert alone_fft is not None and abs(alone_fft.frequency_hz - f1) < 5e-3
 
 
 @pytest.mark.parametrize("snr", [20.0, 5.0])

@@ -60,10 +60,22 @@ def test_two_modes_one_fft_bin_apart_resolved_with_damping():
 
 
 def test_unstable_or_bad_input_gives_no_estimate():
+    """NaN samples give nothing; pure noise rarely gives an estimate and, when it does, one that
+    explains little of the window (measured: 6 of 40 seeds, quality 0.12–0.17), whereas a real
+    decay at the same noise level is explained almost entirely (the control)."""
     assert free_decay_mode(np.full(3000, np.nan), FS, (8, 12), 1.5, 250.0) is None
-    noise = np.random.default_rng(3).normal(size=3000)
-    e = free_decay_mode(noise, FS, (8, 12), 1.5, 250.0)
-    assert e is None or e.quality < 1.0
+    t = np.arange(3000) / FS
+    qualities = []
+    for seed in range(40):
+        noise = np.random.default_rng(seed).normal(size=3000)
+        e = free_decay_mode(noise, FS, (8, 12), 1.5, 250.0)
+        if e is not None:
+            qualities.append(e.quality)
+        if seed == 0:
+            mode = free_decay_mode(20 * decay(t, 10.0, 0.03) + noise, FS, (8, 12), 1.5, 250.0)
+            assert mode is not None and mode.quality > 0.9
+            assert mode.frequency_hz == pytest.approx(10.0, rel=2e-3)
+    assert len(qualities) <= 10 and max(qualities, default=0.0) < 0.25
     with pytest.raises(ValueError, match="band"):
         free_decay_mode(noise, FS, (12, 8), 1.5, 250.0)
 
@@ -82,9 +94,11 @@ def test_band_without_a_mode_rarely_gives_an_estimate():
 
 
 def test_study_worst_healthy_m6_window_is_not_misread():
-    """The seed-1 study's healthy pass 517 (77 km/h, road C, SNR 12) barely excites M6: with
-    frequency-only stability the pencil read M6 at S4 as 13.67 Hz (−14 %, a 5 m pier scour's
-    shift). Now: no estimate, or one within 0.5 % of the noise-free healthy value (15.945 Hz)."""
+    """The seed-1 study's healthy pass 517 (77 km/h, road C, SNR 12) barely excites M6. Searched in
+    the learning band (±30 % of the design model) the pencil takes a pole at ≈ 17.3 Hz (+8.5 %);
+    when learning ends the baseline drops it (more than 5 % from the median of the healthy
+    windows), and in the learnt band (0.7–1.02 × the baseline) the window gives no estimate."""
+    from locator_node.baseline import Baseline
     from locator_node.locate import PLAN, Locator, LocatorConfig
     from scour_sim_node.config import PassSpec
     from scour_sim_node.vbi import Pass
@@ -96,8 +110,17 @@ def test_study_worst_healthy_m6_window_is_not_misread():
     w = sensor_windows(r.accel, [s.name for s in p.sim.sensors], 12.03, 472163426, FS)["S4"].window
     assert w is not None
     m6 = next(m for m in PLAN if m.mode == "M6")
-    e = Locator(design_frequencies_hz(), LocatorConfig()).identify(m6, w, FS)
-    assert e is None or abs(e.frequency_hz / 15.945 - 1) < 5e-3
+    design = design_frequencies_hz()
+    wide = Locator(design, LocatorConfig()).identify(m6, w, FS)
+    assert wide is not None and wide.frequency_hz / 15.945 - 1 > 0.05
+    base = Baseline()
+    for k in range(9):
+        base.add("S4", "M6", 15.945 + 0.01 * (k - 4), 0.02)
+    base.add("S4", "M6", wide.frequency_hz, wide.sigma_hz)
+    learnt = Locator(design, LocatorConfig(baseline_passes=10, update_model=False), base)
+    assert learnt.screened == {"M6@S4": [wide.frequency_hz]}
+    assert learnt.learnt_hz is not None and learnt.learnt_hz["M6"] == pytest.approx(15.945, rel=1e-6)
+    assert learnt.identify(m6, w, FS) is None
 
 
 @pytest.mark.parametrize("persist", [1, 2])
