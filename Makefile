@@ -51,11 +51,15 @@ bench: install
 	$(PY) -m pip install --quiet -e '.[bench]'
 	$(PY) bench/run.py --out bench/results.json
 
-# The randomised study of issue 6 (≈ 6 min for 1000 passes on 2 cores); `make study PASSES=20` is a smoke run.
-PASSES ?= 1000
-SEED   ?= 1
+# The randomised study (issue 12: the field is not the model): 10 bridges drawn, 10 baseline passes
+# each, 1000 test passes, continuous depths (≈ 40 min on 2 cores); `make study PASSES=20` is a smoke
+# run. docs/study/ was generated on SEED 2026, a seed never used before (0 and 1: earlier reports).
+PASSES  ?= 1000
+SEED    ?= 2026
+BRIDGES ?= 10
 study: install
-	$(VENV)/bin/scourwatch study --passes $(PASSES) --seed $(SEED) --out out/study
+	$(VENV)/bin/scourwatch study --truth random --bridges $(BRIDGES) --baseline-passes 10 \
+		--passes $(PASSES) --seed $(SEED) --seed-history 0 1 --out out/study
 
 # Issue 7's fault soak: 20 passes of a healthy bridge with seeded random sensor faults, checked.
 SOAK_SEED ?= 1

@@ -60,6 +60,8 @@ class StudyConfig:
     false_alarm_rate: float = 0.001
     local_floor_percent: float = 0.2
     """See LocatorConfig.local_floor_percent."""
+    model_error: float = 0.03
+    """See LocatorConfig.model_error."""
     ssi: bool = True
     """Also identify with pyoma2's SSI-cov (when installed) for the comparison table."""
     truth: str = "design"
@@ -412,6 +414,7 @@ def _locator(config: StudyConfig, method: str, update_model: bool = True) -> Loc
             false_alarm_rate=config.false_alarm_rate,
             method=method,
             local_floor_percent=config.local_floor_percent,
+            model_error=config.model_error,
             update_model=update_model,
         ),
     )
@@ -544,7 +547,7 @@ def summary(outcomes: list[Outcome]) -> dict[str, Any]:
         if o.job.continuous:
             for lo, hi in CONTINUOUS_BINS_M:
                 if lo <= d < hi or (hi == CONTINUOUS_BINS_M[-1][1] and d == hi):
-                    cont.setdefault(f"{lo:g}–{hi:g}", []).append(o.correct)
+                    cont.setdefault(f"{lo:g}–{hi:g} m", []).append(o.correct)
             cont.setdefault("all", []).append(o.correct)
             continue
         by.setdefault(f"{d:g}", {}).setdefault(o.job.location, []).append(o.correct)
@@ -585,7 +588,9 @@ def summary(outcomes: list[Outcome]) -> dict[str, Any]:
         "located": rates,
         "located_per_depth": per_depth,
         "located_continuous": {
-            k: {"n": len(v), "located": int(sum(v)), "rate": sum(v) / len(v)} for k, v in cont.items()
+            k: {"n": len(cont[k]), "located": int(sum(cont[k])), "rate": sum(cont[k]) / len(cont[k])}
+            for k in [f"{lo:g}–{hi:g} m" for lo, hi in CONTINUOUS_BINS_M] + ["all"]
+            if k in cont
         },
         "mixed_depths": {
             "n": len(mixed),

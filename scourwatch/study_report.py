@@ -332,7 +332,7 @@ def _field_lines(config: StudyConfig, summ: dict[str, Any], outcomes: list[Outco
     if cont:
         lines += ["", "Continuous depths (one support), located:", "", "| depth | located |", "|---|---|"]
         for k, v in cont.items():
-            lines.append(f"| {k} m | {100 * v['rate']:.1f} % ({v['located']}/{v['n']}) |")
+            lines.append(f"| {k} | {100 * v['rate']:.1f} % ({v['located']}/{v['n']}) |")
     lines += [
         "",
         "Depth error of the located supports, estimate − truth, unclipped:",

@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+import scipy.stats
 
 from bridge_model.config import BridgeConfig, ScourState
 from bridge_model.fem.bridge import assemble
@@ -171,23 +172,49 @@ def test_shift_model_equals_dense_eigen_solve(shift_model):
             assert sparse[m] == pytest.approx(f, rel=1e-6), (state, m)
 
 
+PENALTY = float(scipy.stats.chi2.isf(0.001, 1))
+"""The locator's charge per scoured support at its default 0.1 % false-alarm rate."""
+
+
 @pytest.mark.parametrize(
-    "truth", [(0.5, 0.0, 0.0), (0.0, 0.5, 0.0), (0.0, 0.0, 0.5), (1.0, 0.0, 2.0), (5.0, 5.0, 5.0)]
-)
+    "truth",
+    [(0.5, 0.0, 0.0), (0.0, 0.5, 0.0), (0.0, 0.0, 0.5), (1.0, 0.0, 2.0), (5.0, 5.0, 5.0), (0.0, 1.3, 0.0),
+     (2.7, 0.0, 0.0), (0.0, 0.0, 0.665)],
+)  # fmt: skip
 def test_inversion_recovers_support_and_depth(shift_model, truth):
     """FE shifts of a state plus noise of the study's σ (M1 0.01 %, M4 0.3 %, M5 0.15 %, M6 0.06 %):
-    the inversion names the scoured supports and each depth within ±0.25 m, σ < 0.25 m."""
+    the inversion names the scoured supports and each depth within ±0.25 m, σ < 0.25 m — on the
+    grid and between it (any depth)."""
     sigma = {"M1": 0.01, "M4": 0.3, "M5": 0.15, "M6": 0.06}
     rng = np.random.default_rng(11)
     pred = shift_model.shifts(truth)
     obs = {m: Observation(pred[m] + s * rng.standard_normal(), s) for m, s in sigma.items()}
-    inv = invert(shift_model, obs)
+    inv = invert(shift_model, obs, penalty=PENALTY)
     assert inv.supports == [s for s, d in zip(("lhs", "pier", "rhs"), truth, strict=True) if d > 0]
     for s, d in zip(("lhs", "pier", "rhs"), truth, strict=True):
         assert inv.depths_m[s] == pytest.approx(d, abs=0.25)
         if d > 0:
             assert 0 < inv.sigma_m[s] < 0.25
     assert 0.5 < inv.confidence <= 1.0
+
+
+def test_inversion_under_both_soil_conventions_carries_the_choice_in_sigma():
+    """Data from a re-based bridge (0.665 m at the RHS abutment): the design-convention model alone
+    cannot explain it (fit χ² far above its dof), both candidates together name the support, put the
+    depth within 0.1 m and weigh the conventions by their fit."""
+    from bridge_model.config import Factors
+
+    rebased = ShiftModel(BridgeConfig().with_factors(Factors(soil_profile="rebased")))
+    original = ShiftModel()
+    sigma = {"M1": 0.01, "M4": 0.3, "M5": 0.15, "M6": 0.06}
+    pred = rebased.shifts((0.0, 0.0, 0.665))
+    obs = {m: Observation(pred[m], s) for m, s in sigma.items()}
+    alone = invert(original, obs, penalty=PENALTY)
+    both = invert([original, rebased], obs, penalty=PENALTY)
+    assert alone.chi2_fit > 20.0
+    assert both.supports == ["rhs"] and both.chi2_fit < 1.0
+    assert both.depths_m["rhs"] == pytest.approx(0.665, abs=0.1)
+    assert 0 < both.sigma_m["rhs"] < 0.25
 
 
 def test_locator_config_validates_the_alarm_rule():
