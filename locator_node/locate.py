@@ -47,7 +47,7 @@ class TrackedMode:
     """Model orders of the stabilisation rule."""
 
 
-_M1 = dict(window_s=16.0, band=(0.6, 1.1), fs_hz=20.0, orders=(12, 16, 20))
+_M1 = dict(window_s=16.0, band=(0.45, 1.1), fs_hz=20.0, orders=(12, 16, 20))
 _DECK = dict(window_s=4.0, band=(0.85, 1.1), fs_hz=50.0, orders=(24, 30, 36))
 _LOCAL = dict(window_s=1.5, fs_hz=250.0, orders=(24, 30, 36))
 PLAN: tuple[TrackedMode, ...] = (
@@ -59,10 +59,13 @@ PLAN: tuple[TrackedMode, ...] = (
     # foot, M3 at the LHS abutment next to a stronger M2, told apart by what S4 found.
     TrackedMode("M2", "S4", None, **_DECK),  # type: ignore[arg-type]
     TrackedMode("M3", "S1", None, exclude=("M2",), **_DECK),  # type: ignore[arg-type]
-    TrackedMode("M4", "S1", "lhs", band=(0.6, 1.02), exclude=("M3",), **_LOCAL),  # type: ignore[arg-type]
-    TrackedMode("M5", "S3", "rhs", band=(0.6, 1.02), exclude=("M3",), **_LOCAL),  # type: ignore[arg-type]
-    TrackedMode("M6", "S4", "pier", band=(0.7, 1.02), **_LOCAL),  # type: ignore[arg-type]
+    TrackedMode("M4", "S1", "lhs", band=(0.45, 1.02), exclude=("M2", "M3"), **_LOCAL),  # type: ignore[arg-type]
+    TrackedMode("M5", "S3", "rhs", band=(0.45, 1.02), exclude=("M2", "M3"), **_LOCAL),  # type: ignore[arg-type]
+    TrackedMode("M6", "S4", "pier", band=(0.55, 1.02), **_LOCAL),  # type: ignore[arg-type]
 )
+"""Bands reach what 5 m of scour does on a soft bridge with re-based soil (soil ×0.8: M1 −43 %,
+M4/M5 −44 %, M6 −30 %); the deck modes M2 and M3, strong at the abutment sensors, are excluded
+where the window found them (or where the baseline put them)."""
 LEARNING_BAND = (0.7, 1.3)
 """While the baseline is learnt, every mode is searched this widely around the design model
 (soil uncertain by tens of percent moves the local modes by ≈ 5 %); afterwards each band sits on
