@@ -71,6 +71,8 @@ LEARNING_BAND = (0.7, 1.3)
 (soil uncertain by tens of percent moves the local modes by ≈ 5 %); afterwards each band sits on
 the frequency the baseline measured. Modes are told apart by the sensor that carries them and by
 the energy rule of ``free_decay_mode``; an excluded neighbour is taken where this window found it."""
+COINCIDENT = 0.01
+"""Two local modes within 1 % of each other in one window are one pole."""
 BASELINE_SCREEN = (0.95, 1.05)
 """When learning ends, a healthy window more than 5 % from its mode's baseline median is dropped:
 healthy windows scatter by tenths of a percent, a misread pole by a neighbour's distance."""
@@ -290,6 +292,25 @@ class Locator:
                 best = (score, mode)
         return None if best is None else best[1]
 
+    def _frequency_of(self, mode: str, sc: Score) -> float:
+        ref = (self.learnt_hz or self.reference_hz)[mode]
+        return ref * (1.0 + sc.shift_percent / 100.0)
+
+    def _same_pole(self, obs: dict[str, tuple[str, Score]], a: str, b: str) -> bool:
+        fa, fb = self._frequency_of(a, obs[a][1]), self._frequency_of(b, obs[b][1])
+        return abs(fa - fb) <= COINCIDENT * min(fa, fb)
+
+    def _coincident(self, obs: dict[str, tuple[str, Score]]) -> str | None:
+        """A local mode whose frequency this window is another local mode's (within 1 %): of the
+        two, the one that moved less to get there (None if no two coincide)."""
+        local = [m for m in obs if m in SUPPORT_OF]
+        for i, a in enumerate(local):
+            for b in local[i + 1 :]:
+                if self._same_pole(obs, a, b):
+                    sa, sb = abs(obs[a][1].shift_percent), abs(obs[b][1].shift_percent)
+                    return a if sa < sb else b
+        return None
+
     def support_penalty(self) -> float:
         """χ² charged per scoured support in the inversion."""
         return float(scipy.stats.chi2.isf(self.config.false_alarm_rate, 1))
@@ -377,6 +398,15 @@ class Locator:
         def named(mode: str) -> str:
             return f"{mode}@{obs[mode][0]} {obs[mode][1].shift_percent:+.2f} %"
 
+        same = self._coincident(obs)
+        if same is not None:
+            # Two local modes read at one frequency are one pole seen by two sensors (deep RHS scour
+            # drops M5 onto M4, and S1's band takes it): it belongs to the mode that moved to get
+            # there, and the other mode was not seen. Without this, a continuous depth lets a small
+            # phantom scour at the other support explain the misread shift.
+            keep = next(m for m in obs if m in SUPPORT_OF and m != same and self._same_pole(obs, m, same))
+            result.set_aside = f"{named(same)} (the same pole as {named(keep)})"
+            observed.pop(same)
         inv = invert(self.shift_models, observed, self.config.model_error, penalty=penalty)
         result.fit_chi2, result.fit_dof = inv.chi2_fit, len(observed) - len(inv.supports)
         if inv.chi2_fit > self.consistency_limit(result.fit_dof):

@@ -126,7 +126,7 @@ BASE = {"passes": [{"speed_kmh": 30}, {"speed_kmh": 60}], "baseline_passes": 2}
         ({"passes": [{"speed_kmh": "fast"}]}, r"passes\[0\].speed_kmh"),
         ({"passes": [{"speed_kmh": -5}]}, r"passes\[0\]"),
         ({"passes": [{"road_class": "Z"}]}, r"passes\[0\]"),
-        ({"passes": [{"scour": {"pier": 0.3}}]}, r"passes\[0\]"),
+        ({"passes": [{"scour": {"pier": 14.5}}]}, r"passes\[0\].*less than 14.5 m"),
         ({"snr": 0}, "snr.S1"),
         ({"dt": 0.5}, "dt"),
         ({"faults": [{"sensor": "S9", "kind": "gap"}]}, r"faults\[0\].sensor"),

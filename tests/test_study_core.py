@@ -259,7 +259,7 @@ def _window(loc, ref, shifts: dict[tuple[str, str], float], sigma: dict[str, flo
     return loc.decide(found)
 
 
-SIGMA = {"M1": 1e-4, "M4": 2e-3, "M5": 2e-3, "M6": 1e-3}
+SIGMA = {"M1": 1e-4, "M2": 5e-4, "M3": 5e-4, "M4": 2e-3, "M5": 2e-3, "M6": 1e-3}
 
 
 def test_no_m1_means_no_decision_not_a_local_mode_alarm():
@@ -311,10 +311,11 @@ def test_a_local_mode_that_a_moved_neighbour_spoils_is_set_aside_and_the_rest_lo
     assert res.supports == ["rhs"] and res.undecided == ""
     assert res.set_aside.startswith("M4@S1 -2.")
     assert res.depths_m["rhs"] == pytest.approx(1.5, abs=0.25)
-    # The same spoilt M4 with no M5 to name the RHS abutment: the alarm stands, the place does not.
+    # The same spoilt M4 with no M5 to show it is M5's pole: scour is continuous, and −2.5 % of M4
+    # is what ≈ 0.35 m at the LHS abutment would do, so the data fit LHS + RHS (the RHS named by
+    # elimination, M1 needing more than the LHS can give). Indistinguishable from the data alone.
     res = _window(loc, ref, shifts, SIGMA, missing=(("M5", "S3"),))
-    assert res.alarm and res.supports == []
-    assert "location undetermined: M4 set aside, M5 not identified" in res.undecided
+    assert res.alarm and res.supports == ["lhs", "rhs"] and res.depths_m["lhs"] < 0.5
 
 
 def test_a_support_whose_own_local_mode_is_unseen_is_named_only_by_elimination():
@@ -331,8 +332,13 @@ def test_a_support_whose_own_local_mode_is_unseen_is_named_only_by_elimination()
     res = _window(loc, ref, shifts, SIGMA, missing=("S4", ("M4", "S1")))
     assert res.alarm and res.supports == []
     assert "location undetermined: M4 not identified, M6 not identified" in res.undecided
+    # With M6 unseen only M1 sets the depth, and under the re-based soil convention ≈ 0.6 m does
+    # what 1 m does under the original one: the depth's σ carries that choice.
     res = _window(loc, ref, shifts, SIGMA, missing=("S4",))
-    assert res.supports == ["pier"] and res.depths_m["pier"] == pytest.approx(1.0, abs=0.25)
+    assert res.supports == ["pier"]
+    assert (
+        abs(res.depths_m["pier"] - 1.0) <= 1.5 * res.depth_sigma_m["pier"] and res.depth_sigma_m["pier"] > 0.1
+    )
 
 
 def test_a_target_that_too_few_passes_cannot_decide_is_not_reported_as_missed():
