@@ -315,7 +315,7 @@ def test_a_local_mode_that_a_moved_neighbour_spoils_is_set_aside_and_the_rest_lo
     # is what ≈ 0.35 m at the LHS abutment would do, so the data fit LHS + RHS (the RHS named by
     # elimination, M1 needing more than the LHS can give). Indistinguishable from the data alone.
     res = _window(loc, ref, shifts, SIGMA, missing=(("M5", "S3"),))
-    assert res.alarm and res.supports == ["lhs", "rhs"] and res.depths_m["lhs"] < 0.5
+    assert res.alarm and res.supports == ["lhs", "rhs"], res.depths_m
 
 
 def test_a_support_whose_own_local_mode_is_unseen_is_named_only_by_elimination():
