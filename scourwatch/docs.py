@@ -57,7 +57,24 @@ def param_table() -> str:
     return "\n".join(rows)
 
 
-TABLES = {"topics": topic_table, "parameters": param_table}
+STUDY_REPORT = README.parent / "docs" / "study" / "report.md"
+
+
+def study_block() -> str:
+    """The committed study's targets table and departure line, as ``docs/study/report.md`` has them
+    (so the README quotes the report it links to, never a number typed by hand)."""
+    if not STUDY_REPORT.exists():
+        return "(no committed study report: run make study and copy out/study to docs/study)"
+    lines = STUDY_REPORT.read_text().splitlines()
+    out = [ln for ln in lines if ln.startswith("Seeds this report was ever generated on")]
+    start = lines.index("## Targets") + 2
+    end = next(i for i in range(start, len(lines)) if not lines[i].startswith("|"))
+    out += ["", *lines[start:end], ""]
+    out += [ln for ln in lines if ln.startswith("Departure detection:")]
+    return "\n".join(out)
+
+
+TABLES = {"topics": topic_table, "parameters": param_table, "study": study_block}
 
 
 def render(text: str) -> str:

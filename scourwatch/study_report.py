@@ -251,6 +251,8 @@ def _header_lines(
             else "Truth: **design** — every pass on the design model itself (depths on the 0.5 m grid)."
         ),
         "",
+        f"Code: {_code_version()}.",
+        "",
         "Seeds this report was ever generated on: "
         f"{', '.join(map(str, [*config.seed_history, config.seed]))} "
         f"(this run: seed {config.seed}).",
@@ -261,6 +263,26 @@ def _header_lines(
         "location and depth come from inverting the FE model's shift-versus-depth map.",
         "",
     ]
+
+
+def _code_version() -> str:
+    """The commit this report's code came from (and whether the tree had changes), for staleness."""
+    import subprocess
+
+    root = Path(__file__).resolve().parents[1]
+    try:
+        sha = subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"], cwd=root, capture_output=True, text=True, timeout=10
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"],
+            cwd=root, capture_output=True, text=True, timeout=10,
+        ).stdout.strip()  # fmt: skip
+    except (OSError, subprocess.SubprocessError):
+        return "commit unknown (not a git checkout)"
+    if not sha:
+        return "commit unknown (not a git checkout)"
+    return f"commit {sha}" + (" with local changes" if dirty else "")
 
 
 def _target_lines(judged: list[Verdict]) -> list[str]:
