@@ -420,7 +420,8 @@ class LocatorNode(ScourNode):
         if self.save_baseline:
             loc.baseline.save(self.save_baseline)
             self.get_logger().info(f"baseline learnt and saved to {self.save_baseline}")
-        self._warm()
+        # No warm-up here: the decisions of the passes already queued come first (the curves are
+        # built by the first alarm that needs them, a few seconds).
 
     def _model_values(self) -> dict[str, Any]:
         """The updated model on /diagnostics: factors, their σ, residual per mode."""

@@ -90,7 +90,7 @@ def test_scenarios_a_to_d_are_located_and_healthy_passes_are_not(tmp_path):
     assert late["echo"].returncode == 0, echo_err
     assert "pass_id: 4\nlocation: 1\nsupports:\n- lhs\n" in echo_out and echo_out.rstrip().endswith("---")
     ex_out, ex_err = late["example"].communicate(timeout=150)
-    assert ex_out.startswith("pass 4: scour at LHS abutment (lhs 5."), ex_out + ex_err
+    assert ex_out.startswith("pass 4: scour at LHS abutment (lhs "), ex_out + ex_err
     by_pass = {a["pass"]: a for a in alerts}
     assert set(by_pass) == {4, 5, 6, 7}, by_pass
     assert by_pass[4]["location"] == "lhs" and by_pass[4]["supports"] == ["lhs"]
@@ -110,10 +110,13 @@ def test_scenarios_a_to_d_are_located_and_healthy_passes_are_not(tmp_path):
             "stamp",
         }
         assert set(a["shifts_percent"]) == {"M1", "M4", "M5", "M6"}
-        # 5 m everywhere it scoured, read back through the FE inversion (issue 6: ±0.25 m).
+        # 5 m everywhere it scoured, read back through the FE inversion. Issue 12: the locator does
+        # not know the post-scour soil convention (re-based soil needs less depth for the same
+        # shifts), so its depth is the two conventions' weighted mean and σ carries their spread.
         assert set(a["depths_m"]) == set(a["supports"])
         for s, d in a["depths_m"].items():
-            assert d == pytest.approx(5.0, abs=0.25) and 0 < a["depth_sigma_m"][s] < 0.25
+            sigma = a["depth_sigma_m"][s]
+            assert abs(d - 5.0) <= max(2 * sigma, 0.25) and 0 < sigma < 1.0, (s, d, sigma)
     assert by_pass[5]["shifts_percent"]["M6"] == pytest.approx(-14.4, abs=1.0)
     assert "ALERT pass 5: scour at pier" in r.stdout
     # Every block the sim published reached the sensor nodes and, through them, the locator.
