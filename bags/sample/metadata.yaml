@@ -2,10 +2,10 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 18999436244
+    nanoseconds: 20000563872
   starting_time:
-    nanoseconds_since_epoch: 1797434377518510018
-  message_count: 1831
+    nanoseconds_since_epoch: 1797441296934544049
+  message_count: 1839
   topics_with_message_count:
   - topic_metadata:
       name: /clock
@@ -51,6 +51,28 @@ rosbag2_bagfile_information:
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_02e0195deaca72ff0dc5276f866eaad1c5ea0f37a30e3609bd6465aa1372fe00
     message_count: 3
+  - topic_metadata:
+      name: /bridge/truth/bridge
+      type: scour_msgs/msg/BridgeTruth
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 100
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 0
+          nsec: 0
+        lifespan:
+          sec: 0
+          nsec: 0
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 0
+          nsec: 0
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_8092c09a4a143c8eddc5f3f7ef5fcfdaab06735a493ddcb951d41ccaf19cfba0
+    message_count: 1
   - topic_metadata:
       name: /scour/modes
       type: scour_msgs/msg/ModalEstimates
@@ -116,7 +138,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
-    message_count: 85
+    message_count: 92
   - topic_metadata:
       name: /bridge/raw/S1
       type: scour_msgs/msg/AccelBlock
@@ -388,9 +410,9 @@ rosbag2_bagfile_information:
   files:
   - path: sample_0.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797434377518510018
+      nanoseconds_since_epoch: 1797441296934544049
     duration:
-      nanoseconds: 18999436244
-    message_count: 1831
+      nanoseconds: 20000563872
+    message_count: 1839
   custom_data: {}
   ros_distro: jazzy
