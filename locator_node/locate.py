@@ -300,15 +300,15 @@ class Locator:
         fa, fb = self._frequency_of(a, obs[a][1]), self._frequency_of(b, obs[b][1])
         return abs(fa - fb) <= COINCIDENT * min(fa, fb)
 
-    def _coincident(self, obs: dict[str, tuple[str, Score]]) -> str | None:
-        """A local mode whose frequency this window is another local mode's (within 1 %): of the
-        two, the one that moved less to get there (None if no two coincide)."""
+    def _coincident(self, obs: dict[str, tuple[str, Score]]) -> tuple[str, str] | None:
+        """Two local modes at one frequency this window (within 1 %): (the one that moved less to
+        get there, the one that moved more), or None if no two coincide."""
         local = [m for m in obs if m in SUPPORT_OF]
         for i, a in enumerate(local):
             for b in local[i + 1 :]:
                 if self._same_pole(obs, a, b):
                     sa, sb = abs(obs[a][1].shift_percent), abs(obs[b][1].shift_percent)
-                    return a if sa < sb else b
+                    return (a, b) if sa < sb else (b, a)
         return None
 
     def support_penalty(self) -> float:
@@ -398,13 +398,13 @@ class Locator:
         def named(mode: str) -> str:
             return f"{mode}@{obs[mode][0]} {obs[mode][1].shift_percent:+.2f} %"
 
-        same = self._coincident(obs)
-        if same is not None:
+        pole = self._coincident(obs)
+        if pole is not None:
             # Two local modes read at one frequency are one pole seen by two sensors (deep RHS scour
             # drops M5 onto M4, and S1's band takes it): it belongs to the mode that moved to get
             # there, and the other mode was not seen. Without this, a continuous depth lets a small
             # phantom scour at the other support explain the misread shift.
-            keep = next(m for m in obs if m in SUPPORT_OF and m != same and self._same_pole(obs, m, same))
+            same, keep = pole
             result.set_aside = f"{named(same)} (the same pole as {named(keep)})"
             observed.pop(same)
         inv = invert(self.shift_models, observed, self.config.model_error, penalty=penalty)
