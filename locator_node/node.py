@@ -30,7 +30,7 @@ from locator_node.buffer import SensorBuffer, WindowError, window_start
 from locator_node.compensate import Compensation, Conditions, ReadingPairs
 from locator_node.locate import Locator, LocatorConfig
 from locator_node.stream import LOCAL_MODES, StreamWindows, fill_from_recent
-from msgs_schema import contract, params
+from msgs_schema import contract, identity, params, signing
 from msgs_schema.records import Alert, Episode
 from scour_ros.node_base import ScourNode
 from scour_ros.runtime import qos_profile, seconds_to_stamp, spin_node, stamp_to_seconds
@@ -59,6 +59,11 @@ STALL_S = 2.0
 """The 1 s status timer this late means the node itself was stalled, not its inputs silent."""
 OFFLINE_LEAD_S = 2.0
 """A silent sensor is offline only once another's data is this much signal ahead of its own."""
+HELD_BLOCKS = 400
+"""--secure: blocks of a sensor whose identity has not arrived yet, kept until it does (100 s at
+4 blocks/s); beyond, the oldest go."""
+NO_IDENTITY_S = 10.0
+"""--secure: a sensor whose blocks come without a host identity this long is refused."""
 
 
 class LocatorNode(ScourNode):
@@ -72,6 +77,20 @@ class LocatorNode(ScourNode):
         self.save_baseline = v["save_baseline_file"]
         self.departure_source = v["departure_source"]
         self.stream = bool(v["stream"])
+        self.alert_signer = v["alert_signer"] or "locator"
+        try:
+            self.alert_key = signing.load_private(v["alert_key"]) if v["alert_key"] else None
+        except (OSError, ValueError) as exc:
+            raise ValueError(f"scour_locator.alert_key: {exc}") from None
+        self.trust = identity.Trust(v["trust_dir"]) if v["trust_dir"] else None
+        """--secure: every sensor's host identity is checked against the CA and CRL here."""
+        self.identities: dict[str, Any] = {}
+        self.verified: set[str] = set()
+        self.untrusted: dict[str, str] = {}
+        """Sensor → why its host is refused (its blocks are not used; it is offline)."""
+        self.held: dict[str, list[Any]] = {}
+        """Blocks of a sensor whose identity has not yet been checked (--secure)."""
+        self.held_since: dict[str, float] = {}
         self.unit = "window" if self.stream else "pass"
         """What a decision is called in the log: a pass's window, or a stream's M1 window."""
         self.sw = StreamWindows(contract.SENSORS, stuck_samples=self.stuck_samples) if self.stream else None
@@ -143,6 +162,11 @@ class LocatorNode(ScourNode):
         if self.departure_source == "axle":
             t_axle = contract.departure(contract.AXLE_DETECTOR)
             self.create_subscription(Departure, t_axle.name, self.on_axle_departure, q(t_axle.qos))
+        if self.trust is not None:
+            from scour_msgs.msg import HostIdentity
+
+            t_id = contract.IDENTITY
+            self.create_subscription(HostIdentity, t_id.name, self.on_identity, q(t_id.qos))
         self.modes_pub = self.create_publisher(ModalEstimates, contract.MODES.name, q(contract.MODES.qos))
         self.alert_pub = self.create_publisher(ScourAlert, contract.ALERTS.name, q(contract.ALERTS.qos))
         self.passes: dict[int, PassState] = {}
@@ -204,6 +228,17 @@ class LocatorNode(ScourNode):
         if s in self.offline:
             self.offline.discard(s)
             self._note(f"{s} back online")
+        if self.trust is not None and s not in self.verified:
+            if s not in self.untrusted:  # not yet checked: kept until its identity is
+                held = self.held.setdefault(s, [])
+                self.held_since.setdefault(s, time.monotonic())
+                held.append(msg)
+                del held[:-HELD_BLOCKS]
+            return
+        self._use_block(msg)
+
+    def _use_block(self, msg: Any) -> None:
+        s = msg.sensor_id
         if self.sw is not None:
             self._stream_block(msg)
             return
@@ -419,7 +454,8 @@ class LocatorNode(ScourNode):
         for s in contract.SENSORS:
             buf = st.buffers.get(s)
             if buf is None:
-                problems.append(f"{s}: {'offline' if s in self.offline else 'no data'}")
+                why = "offline" if s in self.offline else "no data"
+                problems.append(f"{s}: {'untrusted' if s in self.untrusted else why}")
                 continue
             if buf.problems:  # unrepairable (a clock jump, a duplicate that differs): not used
                 problems += [f"{s}: {p}" for p in buf.problems]
@@ -556,7 +592,11 @@ class LocatorNode(ScourNode):
                 window_end_s=t_end,
                 windows_per_hour={m: round(r, 1) for m, r in self.stream_rates().items()},
             )
-            self.publish(self.alert_pub, alert.to_msg(self._ScourAlert, seconds_to_stamp(t_end)))
+            out = alert.to_msg(self._ScourAlert, seconds_to_stamp(t_end))
+            if self.alert_key is not None:
+                out.signer = self.alert_signer
+                out.signature = signing.sign(out, self.alert_key, self.alert_signer)
+            self.publish(self.alert_pub, out)
             self.alerts += 1
             self.get_logger().warning(alert.text())
         else:
@@ -595,8 +635,54 @@ class LocatorNode(ScourNode):
         self.last_window = self.last_problem
 
     def online(self) -> list[str]:
-        """Sensors the decisions wait for: all but those found offline (never none)."""
-        return [s for s in contract.SENSORS if s not in self.offline] or list(contract.SENSORS)
+        """Sensors the decisions wait for: all but those found offline or refused (never none)."""
+        ok = [s for s in contract.SENSORS if s not in self.untrusted]
+        return [s for s in ok if s not in self.offline] or ok or list(contract.SENSORS)
+
+    # -- host identities (--secure) -----------------------------------------------------------
+    def on_identity(self, msg: Any) -> None:
+        assert self.trust is not None
+        s = str(msg.sensor)
+        if s not in contract.SENSORS:
+            self._note(f"identity for an unknown sensor {s!r} ignored")
+            return
+        self.identities[s] = msg
+        self._judge(s, self.trust.check(msg))
+
+    def _judge(self, s: str, why: str | None) -> None:
+        """Accept ``s``'s host (its held blocks are used now) or refuse it (offline, its data of
+        unfinished passes dropped, the rest decide)."""
+        if why is None:
+            if s in self.verified:
+                return
+            self.verified.add(s)
+            if self.untrusted.pop(s, None) is not None:
+                self._note(f"{s} trusted again (host {identity.host_of(self.identities[s].certificate_pem)})")
+            self.held_since.pop(s, None)
+            for m in self.held.pop(s, []):
+                self._use_block(m)
+            return
+        self.verified.discard(s)
+        first = s not in self.untrusted
+        self.untrusted[s] = why
+        self.held.pop(s, None)
+        self.held_since.pop(s, None)
+        for st in self.passes.values():
+            if not st.done:
+                st.buffers.pop(s, None)
+                st.departures.pop(s, None)
+        if first:
+            self._note(f"{s} offline (untrusted: {why}); locating with {', '.join(self.online())}")
+
+    def _check_trust(self, now: float) -> None:
+        """A changed CRL re-judges every host; a sensor talking without an identity is refused."""
+        assert self.trust is not None
+        if self.trust.refresh():
+            for s, msg in self.identities.items():
+                self._judge(s, self.trust.check(msg))
+        for s, t in list(self.held_since.items()):
+            if s not in self.identities and now - max(t, self._resumed) > NO_IDENTITY_S:
+                self._judge(s, f"no host identity announced in {NO_IDENTITY_S:g} s of data")
 
     def _note(self, text: str) -> None:
         self.notes = [*self.notes[-19:], text]
@@ -614,11 +700,15 @@ class LocatorNode(ScourNode):
         def since(t: float) -> float:
             return now - max(t, self._resumed)
 
+        if self.trust is not None:
+            self._check_trust(now)
         # A sensor silent while another one talks is offline; the graph then decides without it.
         talking = [s for s, t in self.last_wall.items() if since(t) < self.offline_after_s]
         if talking:
             first = min(self.first_wall.values())
             for s in contract.SENSORS:
+                if s in self.untrusted:
+                    continue  # already offline, for a better reason than silence
                 heard = s in self.last_wall
                 # Never heard: since the first block from anyone, and at least NEVER_HEARD_S (a sensor
                 # whose output waits for discovery to match must not be taken for a lost one).
@@ -750,7 +840,8 @@ class LocatorNode(ScourNode):
             "passes_reported": self.published[self.modes_pub.topic_name],
             "baseline": "learning" if self.locator.learning() else "ready",
             "baseline_windows": self.locator.windows_learnt,
-            "offline": ",".join(sorted(self.offline)) or "none",
+            "offline": ",".join(sorted({*self.offline, *self.untrusted})) or "none",
+            "alerts_signed_by": self.alert_signer if self.alert_key is not None else "nobody (unsigned)",
             "decisions_pending": self._pending,
             "last_window": self.last_window or "none",
             **self._stream_values(),
@@ -763,12 +854,21 @@ class LocatorNode(ScourNode):
             values[f"{s}_blocks_per_s"] = f"{self.rate(s, self.blocks[s]):.1f}"
             values[f"{s}_silent_s"] = f"{silent:.1f}" if math.isfinite(silent) else "never"
             values[f"{s}_last_departure"] = self.last_departure.get(s, "none")
+            if self.trust is not None:
+                values[f"{s}_host"] = (
+                    f"untrusted: {self.untrusted[s]}"
+                    if s in self.untrusted
+                    else identity.host_of(self.identities[s].certificate_pem)
+                    if s in self.verified
+                    else "no identity yet"
+                )
         if self.notes:
             values["last_note"] = self.notes[-1]
-        level = 1 if (self.last_problem or self.offline or self.notes) else 0
+        gone = sorted({*self.offline, *self.untrusted})
+        level = 1 if (self.last_problem or gone or self.notes) else 0
         message = (
-            f"offline: {', '.join(sorted(self.offline))}"
-            if self.offline
+            f"offline: {', '.join(gone)}"
+            if gone
             else self.last_problem or (self.notes[-1] if self.notes else "ok")
         )
         self.publish_diagnostics(level, message, values)

@@ -171,6 +171,15 @@ went out before its monitor had matched)."""
 ALERTS = Topic(
     "/scour/alerts", "scour_msgs/msg/ScourAlert", LATCHED, "locator → users", rate="one per alarming pass"
 )
+IDENTITY = Topic(
+    "/scour/identity",
+    "scour_msgs/msg/HostIdentity",
+    LATCHED,
+    "sensor node → locator (--secure): its host certificate, signed by the host's key",
+    rate="once per sensor node life (--secure runs only)",
+)
+"""Latched: a locator that starts, or restarts, late still checks every sensor's host against
+the CA and the CRL (msgs_schema.identity)."""
 DIAGNOSTICS = Topic(
     "/diagnostics",
     "diagnostic_msgs/msg/DiagnosticArray",
@@ -203,7 +212,7 @@ LOCATIONS: dict[int, str] = dict(enumerate(LOCATION_NAMES))
 
 
 def all_topics(sensors: tuple[str, ...] = SENSORS) -> list[Topic]:
-    out = [CLOCK_TOPIC, TRUTH, BRIDGE_TRUTH, VEHICLE_TRUTH, MODES, ALERTS, DIAGNOSTICS, FLOW]
+    out = [CLOCK_TOPIC, TRUTH, BRIDGE_TRUTH, VEHICLE_TRUTH, MODES, ALERTS, IDENTITY, DIAGNOSTICS, FLOW]
     for s in sensors:
         out += [raw(s), sensor(s), departure(s), episodes(s)]
     return [*out, AXLE_CROSSINGS, departure(AXLE_DETECTOR), *(temperature(t) for t in THERMOMETERS)]

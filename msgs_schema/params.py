@@ -104,6 +104,11 @@ NODES: dict[str, dict[str, Param]] = {
             " per-pass departures",
         ),
         "wait_for_subscribers_s": Param(10.0, "…at most this long, s", 0.0),
+        "host_dir": Param(
+            "",
+            "--secure: this host's key directory (host.pem, host.key): announce the host on"
+            " /scour/identity, signed, for the locator to check against the CA and CRL",
+        ),
     },
     "scour_locator": {
         "baseline_passes": Param(3, "healthy passes (a stream: M1 windows) that make the baseline", 2),
@@ -143,6 +148,15 @@ NODES: dict[str, dict[str, Param]] = {
             1.0,
             1e6,
         ),
+        "alert_key": Param(
+            "", "sign every alert with this Ed25519 key (alert.key, 0600; '': alerts go out unsigned)"
+        ),
+        "alert_signer": Param("", "the signer's name put on each alert (a name in alert_signers.json)"),
+        "trust_dir": Param(
+            "",
+            "--secure: a directory with the network's ca.pem and crl.pem; every sensor must announce"
+            " a host certificate that passes them (re-read when crl.pem changes), else it is offline",
+        ),
     },
     "scour_axle": {
         "jitter_s": Param(0.002, "σ of each axle's timing error, s", 0.0, 1.0),
@@ -157,6 +171,11 @@ NODES: dict[str, dict[str, Param]] = {
         "bag": Param("", "bag folder to create (must not exist or be empty)", required=True),
         "discovery_period_s": Param(0.2, "how often to look for new topics, s", 0.01, 60.0),
         "chunk_size": Param(256 * 1024, "MCAP chunk size, bytes", 1024, 1 << 30),
+        "alert_signers": Param(
+            "",
+            "the trusted alert signers (alert_signers.json): each alert is verified and every"
+            " unsigned or bad one flagged in the bag's metadata ('': all are flagged unverified)",
+        ),
     },
     "scour_replay": {},
     "scour_foxglove": {

@@ -130,3 +130,8 @@ def load_trusted(path: Path | str) -> dict[str, Ed25519PublicKey]:
         except (ValueError, TypeError) as exc:
             raise ValueError(f"{path}: signer {name!r}: not an Ed25519 public key ({exc})") from None
     return out
+
+
+def check(msg: Any, trusted: dict[str, Ed25519PublicKey]) -> Verdict:
+    """The verdict on a ScourAlert by the signer and signature it carries (none: unsigned)."""
+    return verify(msg, str(getattr(msg, "signer", "")), bytes(getattr(msg, "signature", b"")), trusted)

@@ -24,6 +24,7 @@ from scourwatch.progress import progress
 
 if TYPE_CHECKING:
     from scourwatch.launch import RunOptions, RunResult
+    from scourwatch.secure import Placement
 
 EXIT_USAGE = 2
 
@@ -326,8 +327,25 @@ def _run_options(args: argparse.Namespace) -> RunOptions:
         Path(args.scenario), params, args.domain_id, Path(args.log_dir),
         Path(args.stats_dir) if args.stats_dir else None, args.timeout, bag=bag, replay=replay,
         rate=args.rate, max_restarts=args.max_restarts, wrappers=wrappers,
-        foxglove=_host_port(args.foxglove) if args.foxglove else None,
+        foxglove=_host_port(args.foxglove) if args.foxglove else None, secure=_placement(args),
     )  # fmt: skip
+
+
+def _placement(args: argparse.Namespace) -> Placement | None:
+    """``--secure KEYDIR`` with ``--on NODE=HOST`` and ``--as HOST`` (None without --secure)."""
+    from scourwatch.secure import Placement
+
+    if not args.secure:
+        if args.on or args.as_host:
+            raise UsageError("--on and --as need --secure KEYDIR")
+        return None
+    hosts = {}
+    for item in args.on or []:
+        node, sep, host = item.partition("=")
+        if not sep or not node or not host:
+            raise UsageError(f"--on {item!r}: expected NODE=HOST, e.g. scour_sensor_S1=s1")
+        hosts[node] = host
+    return Placement(Path(args.secure), args.as_host or "hub", hosts)
 
 
 def _host_port(text: str) -> tuple[str, int]:
@@ -537,6 +555,16 @@ def _add_run(sub: Any) -> None:
         "--wrap", action="append", metavar="NODE=COMMAND",
         help="start NODE under COMMAND (another host: 'ssh h1 env …', a namespace: 'ip netns exec h1')",
     )  # fmt: skip
+    p.add_argument(
+        "--secure", metavar="KEYDIR",
+        help="run as hosts of the network in KEYDIR (scourwatch keys): signed alerts, host identities"
+        " checked against the CA and CRL by the locator",
+    )  # fmt: skip
+    p.add_argument(
+        "--on", action="append", metavar="NODE=HOST",
+        help="--secure: NODE runs as HOST of the key directory (with --wrap to start it there)",
+    )  # fmt: skip
+    p.add_argument("--as", dest="as_host", metavar="HOST", help="--secure: the host of the other nodes (hub)")
     p.add_argument(
         "--max-restarts", type=int, default=3, metavar="N",
         help="restart a sensor or the locator that dies up to N times (back-off 0.5 s × 2^attempt)",
@@ -785,9 +813,16 @@ def cmd_echo(args: argparse.Namespace) -> int:
         raise UsageError(f"--count {args.count}: must be ≥ 1")
     if args.timeout is not None and not args.timeout > 0:
         raise UsageError(f"--timeout {args.timeout}: must be > 0")
+    from msgs_schema.signing import load_trusted
+    from scourwatch.secure import trusted_signers_file
+
+    try:
+        trusted = load_trusted(trusted_signers_file(args.trust))
+    except ValueError as exc:
+        raise UsageError(f"--trust: {exc}") from None
     got = echo(
         args.topic, _domain(args, 42), args.count, args.timeout, arrays=not args.no_arr,
-        out=lambda text: print(text, flush=True),
+        out=lambda text: print(text, flush=True), trusted=trusted,
     )  # fmt: skip
     if args.count is not None and got < args.count:
         print(
@@ -834,6 +869,11 @@ def _add_ros_tools(sub: Any) -> None:
     )
     p.add_argument("--timeout", type=float, metavar="S", help="give up after S seconds")
     p.add_argument("--no-arr", action="store_true", help="print arrays as their length (sample blocks)")
+    p.add_argument(
+        "--trust", metavar="FILE|DIR",
+        help="verify alerts against these signers (alert_signers.json, or a host directory holding it;"
+        " default: this machine's local signer, the one `scourwatch run` signs with)",
+    )  # fmt: skip
     p.add_argument("--domain-id", type=int, help="DDS domain (default: $ROS_DOMAIN_ID, else 42)")
     p.set_defaults(func=cmd_echo)
     p = sub.add_parser("topics", help="topics on the domain: types, publishers, subscribers, rates")

@@ -4,6 +4,10 @@ would show, for a machine whose ROS 2 comes from PyPI wheels without the ``ros2`
 Subscriptions take the contract's QoS, so a late ``echo /scour/alerts`` still gets the alerts
 (transient local) and a block topic is read at the depth the producers keep. Messages print as
 YAML documents separated by ``---``, like ``ros2 topic echo``.
+
+Alerts are verified against the trusted signers (``--trust``; default this machine's local
+signer): a trusted one prints as the message, headed ``# TRUSTED (signed by …)``; any other prints
+as ``trust: UNTRUSTED: why`` with the fields it claimed under ``claimed:`` — never as scour.
 """
 
 from __future__ import annotations
@@ -17,7 +21,7 @@ from typing import Any
 
 import yaml
 
-from msgs_schema import contract
+from msgs_schema import contract, signing
 from scour_ros.runtime import localhost_defaults
 
 
@@ -44,6 +48,16 @@ def to_yaml(msg: Any, arrays: bool = True) -> str:
     return yaml.safe_dump(to_plain(msg, arrays), sort_keys=False, allow_unicode=True, width=100)
 
 
+def alert_document(msg: Any, trusted: dict[str, Any], arrays: bool = True) -> str:
+    """An alert as ``echo`` prints it: the message if a trusted signer signed it, else its verdict
+    with what it claimed set apart (a reader of ``location`` finds none)."""
+    verdict = signing.check(msg, trusted)
+    if verdict.trusted:
+        return f"# {verdict.label()}\n" + to_yaml(msg, arrays)
+    doc = {"trust": f"UNTRUSTED: {verdict.reason}", "claimed": to_plain(msg, arrays)}
+    return f"# {verdict.label()}\n" + yaml.safe_dump(doc, sort_keys=False, allow_unicode=True, width=100)
+
+
 def contract_topic(name: str) -> contract.Topic:
     """The contract's entry for a topic name (ValueError listing them for an unknown one)."""
     topics = {t.name: t for t in contract.all_topics()}
@@ -67,9 +81,12 @@ def echo(
     timeout_s: float | None = None,
     arrays: bool = True,
     out: Callable[[str], None] = print,
+    trusted: dict[str, Any] | None = None,
 ) -> int:
-    """Print messages of ``topic`` until ``count`` arrived or ``timeout_s`` passed; how many came."""
+    """Print messages of ``topic`` until ``count`` arrived or ``timeout_s`` passed; how many came.
+    Alerts are verified against ``trusted`` (signer → public key; None or empty: none trusted)."""
     entry = contract_topic(topic)
+    is_alert = entry.name == contract.ALERTS.name
     rclpy = _init(domain_id)
     from scour_ros.runtime import qos_profile
 
@@ -81,7 +98,8 @@ def echo(
             nonlocal got
             if count is None or got < count:
                 got += 1
-                out(to_yaml(msg, arrays) + "---")
+                text = alert_document(msg, trusted or {}, arrays) if is_alert else to_yaml(msg, arrays)
+                out(text + "---")
 
         node.create_subscription(contract.message_type(entry.type), topic, on_msg, qos_profile(entry.qos))
         deadline = None if timeout_s is None else time.monotonic() + timeout_s

@@ -24,13 +24,15 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from cryptography import x509
-from cryptography.exceptions import InvalidSignature
 from cryptography.hazmat.primitives import hashes, serialization
 from cryptography.hazmat.primitives.asymmetric import ec
 from cryptography.hazmat.primitives.asymmetric.ed25519 import Ed25519PrivateKey
 from cryptography.x509.oid import ExtendedKeyUsageOID, NameOID
 
 from msgs_schema import signing
+from msgs_schema.identity import verify_peer
+
+__all__ = ["Issued", "KeyDir", "KeysError", "verify_peer"]
 
 HOST_NAME = re.compile(
     r"^[A-Za-z0-9]([A-Za-z0-9-]{0,61}[A-Za-z0-9])?(\.[A-Za-z0-9]([A-Za-z0-9-]{0,61}[A-Za-z0-9])?)*$"
@@ -250,33 +252,3 @@ class KeyDir:
             )
         crl = builder.sign(key, hashes.SHA256())
         _write_public(self.ca_dir / "crl.pem", crl.public_bytes(serialization.Encoding.PEM))
-
-
-def verify_peer(
-    ca_pem: bytes, crl_pem: bytes | None, cert_pem: bytes, at: dt.datetime | None = None
-) -> str | None:
-    """Why this certificate must not be trusted (None: it may): not issued by the CA, outside its
-    validity, a CA certificate, or revoked by the CA's CRL (whose own signature is checked)."""
-    ca = x509.load_pem_x509_certificate(ca_pem)
-    try:
-        cert = x509.load_pem_x509_certificate(cert_pem)
-    except ValueError as exc:
-        return f"not a certificate ({exc})"
-    try:
-        cert.verify_directly_issued_by(ca)
-    except (ValueError, TypeError, InvalidSignature) as exc:
-        return f"not issued by {ca.subject.rfc4514_string()} ({type(exc).__name__})"
-    when = at or _now()
-    if not cert.not_valid_before_utc <= when <= cert.not_valid_after_utc:
-        start, end = cert.not_valid_before_utc, cert.not_valid_after_utc
-        return f"outside its validity ({start:%Y-%m-%d} – {end:%Y-%m-%d})"
-    if cert.extensions.get_extension_for_class(x509.BasicConstraints).value.ca:
-        return "a CA certificate, not a host's"
-    if crl_pem is not None:
-        crl = x509.load_pem_x509_crl(crl_pem)
-        if not crl.is_signature_valid(ca.public_key()):  # type: ignore[arg-type]
-            return "the CRL is not signed by the CA (refusing to trust anything against it)"
-        entry = crl.get_revoked_certificate_by_serial_number(cert.serial_number)
-        if entry is not None:
-            return f"revoked on {entry.revocation_date_utc:%Y-%m-%d %H:%M} UTC"
-    return None

@@ -22,11 +22,12 @@ from typing import Any
 
 from locator_node.compensate import SITE_COMPENSATION, SITE_FALSE_ALARM_RATE, SITE_PERSIST
 from locator_node.stream import STREAM_FALSE_ALARM_RATE, STREAM_PERSIST
-from msgs_schema import contract
+from msgs_schema import contract, signing
 from msgs_schema.records import Alert
 from scour_ros.runtime import localhost_defaults, qos_profile
 from scour_sim_node.config import SimulationConfig
 from scourwatch.scenario import Scenario
+from scourwatch.secure import Placement, monitor_signers, node_params
 from sensor_nodes.noise import REFERENCE_POWER_M2S4
 from sensor_nodes.physics import SENSOR_KEYS
 
@@ -112,6 +113,8 @@ class RunResult:
     stream_told_wall: float = 0.0
     """Monotonic time ``stream_told_s`` last moved."""
     decisions_pending: int = 0
+    untrusted: list[tuple[Alert, str]] = field(default_factory=list)
+    """Alerts heard that were not signed by a trusted signer (and why): never counted as alerts."""
 
 
 _PROGRAMS = (
@@ -166,11 +169,14 @@ def node_commands(
     replay: Path | None = None,
     rate: float = 1.0,
     foxglove: tuple[str, int] | None = None,
+    placement: Placement | None = None,
 ) -> list[tuple[str, list[str]]]:
-    """(name, argv) of every node of the graph, parameters on the ROS command line."""
+    """(name, argv) of every node of the graph, parameters on the ROS command line; each node's
+    keys from ``placement`` (``--secure``; None: the local signer signs the alerts)."""
     common = ["--params-file", str(params_file)] if params_file else []
 
     def ros(node: str, params: dict[str, Any]) -> list[str]:
+        params = {**params, **node_params(node, placement)}
         args = ["--ros-args", "-r", f"__node:={node}", *common]
         for k, v in params.items():
             args += ["-p", f"{k}:={_yaml_float(v) if isinstance(v, float) else v}"]
@@ -284,6 +290,8 @@ class RunOptions:
     """A command prefix per node name (``--wrap``: start it on another host or namespace)."""
     foxglove: tuple[str, int] | None = None
     """Serve the topics to Foxglove on (host, port) (``--foxglove``; None: no live view)."""
+    secure: Placement | None = None
+    """``--secure``: the network's keys and which host each node runs as (None: local signer)."""
 
 
 TIMEOUT_BASE_S = 120.0
@@ -373,12 +381,15 @@ class Monitor:
     """The launcher's own small node: it hears alerts, modal estimates, the clock and the
     recorder's diagnostics, and keeps what it heard in a ``RunResult``."""
 
-    def __init__(self, result: RunResult, on_alert: Any = None, on_event: Any = None) -> None:
+    def __init__(
+        self, result: RunResult, on_alert: Any = None, on_event: Any = None, signers: Path | None = None
+    ) -> None:
         import rclpy
         from rosgraph_msgs.msg import Clock
         from scour_msgs.msg import ModalEstimates, ScourAlert
 
         self.result, self.on_alert, self.on_event = result, on_alert, on_event
+        self.trusted = signing.load_trusted(signers) if signers is not None else {}
         rclpy.init(args=[])
         self.node = rclpy.create_node("scourwatch_run")
         sub = self.node.create_subscription
@@ -390,6 +401,12 @@ class Monitor:
 
     def _alert(self, msg: Any) -> None:
         a = Alert.from_msg(msg)
+        verdict = signing.check(msg, self.trusted)
+        if not verdict.trusted:  # never taken for scour: said, and kept apart
+            self.result.untrusted.append((a, verdict.reason))
+            if self.on_event:
+                self.on_event(f"UNTRUSTED alert ignored ({verdict.reason}): it claimed {a.text()}")
+            return
         if any(x.pass_id == a.pass_id for x in self.result.alerts):
             return
         self.result.alerts.append(a)
@@ -454,11 +471,13 @@ def build_nodes(options: RunOptions, scenario: Scenario) -> list[NodeProcess]:
     """Every node process of the graph, with the locator's baseline-file policy applied."""
     commands = node_commands(
         options.scenario_path, scenario, options.params_file, options.stats_dir, options.extra_args,
-        options.bag, options.replay, options.rate, options.foxglove,
+        options.bag, options.replay, options.rate, options.foxglove, options.secure,
     )  # fmt: skip
     unknown = set(options.wrappers) - {name for name, _ in commands}
     if unknown:
         raise ValueError(f"--wrap: no node named {', '.join(sorted(unknown))}")
+    if options.secure is not None:
+        options.secure.check([name for name, _ in commands])
     keep = _locator_baseline_files(options.params_file, options.log_dir)
     return [
         NodeProcess(
@@ -530,7 +549,7 @@ def run_graph(options: RunOptions, on_alert: Any = None, on_event: Any = None) -
     nodes = build_nodes(options, scenario)
     timeout_s = options.timeout_s if options.timeout_s is not None else default_timeout_s(scenario)
     result = RunResult()
-    monitor = Monitor(result, on_alert, on_event)
+    monitor = Monitor(result, on_alert, on_event, monitor_signers(options.secure))
     supervisor = Supervisor(nodes, env, options.max_restarts, options.backoff_s)
     try:
         supervisor.start(lambda n: monitor.wait_for_recorder(n, supervisor.t0))

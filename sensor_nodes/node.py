@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from bridge_model.names import SENSOR_NAMES
-from msgs_schema import contract, params
+from msgs_schema import contract, identity, params
 from msgs_schema.samples import sample_problem
 from scour_ros.node_base import ScourNode
 from scour_ros.runtime import qos_profile, seconds_to_stamp, spin_node, stamp_to_seconds
@@ -80,6 +80,9 @@ class SensorNode(ScourNode):
             self._Episodes = Episodes
             t_ep = contract.episodes(self.sensor_id)
             self.ep_pub = self.create_publisher(Episodes, t_ep.name, q(t_ep.qos))
+        self.host = ""
+        if v["host_dir"]:
+            self._announce_identity(v["host_dir"])
         self.detectors: dict[int, DepartureDetector] = {}
         self.departures = 0
         self.last_departure = "none"
@@ -124,6 +127,24 @@ class SensorNode(ScourNode):
             if min(pub.get_subscription_count() - views, known) < self.need_subscribers:
                 return False
         return True
+
+    def _announce_identity(self, host_dir: str) -> None:
+        """--secure: say which host this is, with its certificate, signed by its key (latched:
+        the locator checks it against the CA and the CRL, msgs_schema.identity)."""
+        from scour_msgs.msg import HostIdentity
+
+        try:
+            cert_pem, key = identity.load_host(host_dir)
+        except ValueError as exc:
+            raise params.ParamError(f"scour_sensor.{exc}") from None
+        msg = HostIdentity()
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.node, msg.sensor, msg.certificate_pem = self.get_name(), self.sensor_id, cert_pem
+        msg.signature = identity.sign(msg, key)
+        self.host = identity.host_of(cert_pem)
+        pub = self.create_publisher(HostIdentity, contract.IDENTITY.name, qos_profile(contract.IDENTITY.qos))
+        self.publish(pub, msg)
+        self.get_logger().info(f"host {self.host}: identity announced on {contract.IDENTITY.name}")
 
     def _announce_ready(self) -> None:
         """Until the first block: say on /bridge/flow, every 0.2 s, once the outputs are matched

@@ -9,13 +9,14 @@ SIGKILL loses at most the chunk being filled (``scourwatch bag recover``).
 from __future__ import annotations
 
 import errno
+import json
 import sys
 import time
 from typing import Any
 
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from msgs_schema import contract, params
+from msgs_schema import contract, params, signing
 from scour_ros.node_base import ScourNode
 from scour_ros.runtime import spin_node
 from scourwatch.bag.rosbag2 import BagError, BagWriter, qos_dict
@@ -32,6 +33,12 @@ class Recorder(ScourNode):
         if not folder:
             raise ValueError("parameter bag is required")
         self.writer = BagWriter(folder, chunk_size=v["chunk_size"])
+        self.trusted = signing.load_trusted(v["alert_signers"]) if v["alert_signers"] else {}
+        self.signers_file = v["alert_signers"]
+        self.alerts_trusted = 0
+        self.alerts_flagged: list[dict[str, Any]] = []
+        """Every alert not signed by a trusted signer: its index on /scour/alerts, when, why."""
+        self._update_flags()
         self.subs: dict[str, Any] = {}
         self.failed: str | None = None
         for t in contract.all_topics():
@@ -89,12 +96,52 @@ class Recorder(ScourNode):
             return
         try:
             self.writer.write(topic, data, int(info["received_timestamp"]), int(info["source_timestamp"]))
+            if topic == contract.ALERTS.name:
+                self._verify_alert(data, int(info["received_timestamp"]))
             self.took_block(topic)  # counts every message; only block streams enter the flow report
         except OSError as exc:
             self.failed = f"write failed ({errno.errorcode.get(exc.errno or 0, exc.errno)}: {exc.strerror})"
             self.get_logger().error(f"{self.failed}; stopping the recording, the bag stays readable")
             self._close()
             self._diagnose()  # say so at once, not at the next tick
+
+    def _verify_alert(self, data: bytes, log_time_ns: int) -> None:
+        """Flag, in the bag's metadata, an alert no trusted signer signed (``msgs_schema.signing``)."""
+        from rclpy.serialization import deserialize_message
+
+        index = self.alerts_trusted + len(self.alerts_flagged)
+        try:
+            msg = deserialize_message(data, contract.message_type(contract.ALERTS.type))
+            verdict = signing.check(msg, self.trusted)
+        except Exception as exc:  # a malformed sample: flagged, never a crash of the recording
+            self.alerts_flagged.append(
+                {"index": index, "log_time_ns": log_time_ns, "reason": f"unreadable ({exc})"}
+            )
+        else:
+            if verdict.trusted:
+                self.alerts_trusted += 1
+            else:
+                self.alerts_flagged.append(
+                    {
+                        "index": index,
+                        "log_time_ns": log_time_ns,
+                        "pass": int(msg.pass_id),
+                        "signer": verdict.signer,
+                        "reason": verdict.reason,
+                    }
+                )
+                self.get_logger().warning(
+                    f"/scour/alerts #{index} (pass {msg.pass_id}) flagged: {verdict.reason}"
+                )
+        self._update_flags()
+
+    def _update_flags(self) -> None:
+        self.writer.custom_data = {
+            "scourwatch.alerts_trusted": str(self.alerts_trusted),
+            "scourwatch.alerts_flagged": str(len(self.alerts_flagged)),
+            "scourwatch.alerts_flags": json.dumps(self.alerts_flagged),
+            "scourwatch.alert_signers": ",".join(sorted(self.trusted)) or "none (every alert is flagged)",
+        }
 
     def _diagnose(self) -> None:
         level = 2 if self.failed else 0
@@ -106,6 +153,8 @@ class Recorder(ScourNode):
                 "messages_per_s": f"{self.rate('messages', sum(self.received.values())):.1f}",
                 "topics": len(self.writer.topics),
                 "bytes": self.writer.size_bytes,
+                "alerts_trusted": self.alerts_trusted,
+                "alerts_flagged": len(self.alerts_flagged),
             },
         )
 

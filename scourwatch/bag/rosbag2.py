@@ -103,6 +103,8 @@ class BagWriter:
         self.first_ns: int | None = None
         self.last_ns: int | None = None
         self.closed = False
+        self.custom_data: dict[str, str] = {}
+        """rosbag2's custom_data (metadata.yaml) and an MCAP metadata record ``scourwatch``, at close."""
         self._final_size = 0
         self.reserve_bytes = reserve_bytes if reserve_bytes is not None else 2 * chunk_size + 256 * 1024
 
@@ -157,10 +159,14 @@ class BagWriter:
     def close(self) -> None:
         if self.closed:
             return
+        if self.custom_data:
+            self._writer.add_metadata("scourwatch", dict(self.custom_data))
         self._writer.finish()
         self._final_size = self._file.tell()
         self._file.close()
-        write_metadata(self.folder, [self.mcap_name], self._topic_rows(), self.first_ns, self.last_ns)
+        write_metadata(
+            self.folder, [self.mcap_name], self._topic_rows(), self.first_ns, self.last_ns, self.custom_data
+        )
         self.closed = True
 
     def _topic_rows(self) -> list[tuple[str, str, list[dict[str, Any]], str, int]]:
@@ -173,6 +179,7 @@ def write_metadata(
     topics: list[tuple[str, str, list[dict[str, Any]], str, int]],
     first_ns: int | None,
     last_ns: int | None,
+    custom_data: dict[str, str] | None = None,
 ) -> None:
     count = sum(t[4] for t in topics)
     start = first_ns or 0
@@ -208,7 +215,7 @@ def write_metadata(
             }
             for f in files
         ],
-        "custom_data": {},
+        "custom_data": dict(custom_data or {}),
         "ros_distro": ROS_DISTRO,
     }
     tmp = folder / "metadata.yaml.tmp"
@@ -270,6 +277,8 @@ class BagInfo:
     topics: list[TopicInfo]
     chunks: int
     compression: str
+    custom_data: dict[str, str] = field(default_factory=dict)
+    """metadata.yaml's custom_data (the recorder's alert verdicts: ``scourwatch.alerts_*``)."""
 
     @property
     def message_count(self) -> int:
@@ -301,6 +310,15 @@ class BagInfo:
             lines.append(
                 f"  Topic: {t.name:<{width}} | Type: {t.type} | Count: {t.count} | Serialization Format: cdr"
             )
+        if "scourwatch.alerts_trusted" in self.custom_data:
+            c = self.custom_data
+            lines.append(
+                f"Alerts:            {c['scourwatch.alerts_trusted']} trusted, "
+                f"{c.get('scourwatch.alerts_flagged', '0')} flagged"
+                f" (signers: {c.get('scourwatch.alert_signers', '?')})"
+            )
+            for flag in json.loads(c.get("scourwatch.alerts_flags", "[]") or "[]"):
+                lines.append(f"  UNTRUSTED /scour/alerts #{flag.get('index')}: {flag.get('reason')}")
         return "\n".join(lines)
 
 
@@ -358,6 +376,7 @@ def info(folder: str | Path) -> BagInfo:
         topics,
         chunks,
         compression or "none",
+        {str(k): str(v) for k, v in (meta.get("custom_data") or {}).items()},
     )
 
 

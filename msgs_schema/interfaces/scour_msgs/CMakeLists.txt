@@ -13,6 +13,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/PassTruth.msg"
   "msg/BridgeTruth.msg"
   "msg/AxleCrossing.msg"
+  "msg/HostIdentity.msg"
   "msg/Episodes.msg"
   DEPENDENCIES std_msgs builtin_interfaces
 )

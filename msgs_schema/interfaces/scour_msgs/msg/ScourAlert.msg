@@ -25,3 +25,7 @@ float64 window_end_s
 # (empty for pass scenarios).
 string[] window_modes
 float64[] windows_per_hour
+# Who signed this alert, and the Ed25519 signature over every field above and the signer's name
+# (msgs_schema.signing). Empty: unsigned — a reader shows it as untrusted, never as scour.
+string signer
+uint8[] signature

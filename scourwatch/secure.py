@@ -1,0 +1,129 @@
+"""Which keys each node of a run uses (``scourwatch run [--secure KEYDIR]``).
+
+Without ``--secure`` the graph stays on this host and its alerts are signed by this machine's own
+local key (made on first use: ``local_signer``), so that ``echo``, the recorder and the launcher
+can tell the locator's alerts from anything else published on the domain. With ``--secure
+KEYDIR`` (a directory made by ``scourwatch keys``) each node runs as a host of that network
+(``--on NODE=HOST``; the rest as ``--as HOST``): the locator signs with its host's alert key and
+checks every sensor's host identity against the CA and CRL, the sensors announce theirs, the
+recorder and the launcher verify alerts against the network's trusted signers.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from msgs_schema import signing
+
+LOCAL_SIGNER = "local"
+
+
+def local_keys_dir() -> Path:
+    """This machine's local signing key: ``$SCOURWATCH_KEYS``, else the XDG data directory."""
+    env = os.environ.get("SCOURWATCH_KEYS")
+    if env:
+        return Path(env)
+    base = os.environ.get("XDG_DATA_HOME") or str(Path.home() / ".local" / "share")
+    return Path(base) / "scourwatch" / "local"
+
+
+def local_signer() -> Path:
+    """The local signer's directory (``alert.key`` 0600, ``alert_signers.json``), made if absent."""
+    d = local_keys_dir()
+    key_path, signers = d / "alert.key", d / "alert_signers.json"
+    if not key_path.exists():
+        from cryptography.hazmat.primitives import serialization
+
+        d.mkdir(parents=True, exist_ok=True)
+        key = signing.new_key()
+        pem = key.private_bytes(
+            serialization.Encoding.PEM, serialization.PrivateFormat.PKCS8, serialization.NoEncryption()
+        )
+        tmp = d / "alert.key.tmp"
+        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
+        with os.fdopen(fd, "wb") as f:
+            f.write(pem)
+        tmp.replace(key_path)
+        signers.write_text(json.dumps({LOCAL_SIGNER: signing.public_b64(key)}, indent=1))
+    elif not signers.exists():
+        key = signing.load_private(key_path)
+        signers.write_text(json.dumps({LOCAL_SIGNER: signing.public_b64(key)}, indent=1))
+    return d
+
+
+def trusted_signers_file(path: Path | str | None = None) -> Path:
+    """An ``alert_signers.json``: ``path`` itself, or the one in directory ``path``; None: the local
+    signer's (made if absent)."""
+    if path is None:
+        return local_signer() / "alert_signers.json"
+    p = Path(path)
+    return p / "alert_signers.json" if p.is_dir() else p
+
+
+@dataclass(frozen=True)
+class Placement:
+    """Where each node runs, as a host of the network in ``keydir`` (``--secure``)."""
+
+    keydir: Path
+    default_host: str = "hub"
+    hosts: dict[str, str] = field(default_factory=dict)
+    """Node name → host (``--on``); the others run as ``default_host``."""
+
+    def host_of(self, node: str) -> str:
+        return self.hosts.get(node, self.default_host)
+
+    def host_dir(self, node: str) -> Path:
+        return (self.keydir / "hosts" / self.host_of(node)).resolve()
+
+    def check(self, nodes: list[str]) -> None:
+        """Every host a node runs as has its directory (clear error naming what is missing)."""
+        if not (self.keydir / "hosts").is_dir():
+            raise ValueError(
+                f"--secure {self.keydir}: not a key directory (make one: scourwatch keys init DIR;"
+                " scourwatch keys issue DIR HOST)"
+            )
+        unknown = sorted(set(self.hosts) - set(nodes))
+        if unknown:
+            raise ValueError(f"--on: no node named {', '.join(unknown)} (nodes: {', '.join(nodes)})")
+        for node in nodes:
+            d = self.host_dir(node)
+            for f in ("host.pem", "host.key", "alert.key", "ca.pem", "crl.pem", "alert_signers.json"):
+                if not (d / f).exists():
+                    raise ValueError(
+                        f"--secure: {node} runs as host {self.host_of(node)!r}, but {d / f} is missing"
+                        f" (scourwatch keys issue {self.keydir} {self.host_of(node)})"
+                    )
+
+
+def node_params(node: str, placement: Placement | None) -> dict[str, Any]:
+    """The key parameters of one node of the graph (none for nodes that hold no keys)."""
+    if placement is None:
+        local = local_signer()
+        if node == "scour_locator":
+            return {"alert_key": str(local / "alert.key"), "alert_signer": LOCAL_SIGNER}
+        if node == "scour_record":
+            return {"alert_signers": str(local / "alert_signers.json")}
+        return {}
+    d = placement.host_dir(node)
+    if node == "scour_locator":
+        return {
+            "alert_key": str(d / "alert.key"),
+            "alert_signer": placement.host_of(node),
+            "trust_dir": str(d),
+        }
+    if node.startswith("scour_sensor_"):
+        return {"host_dir": str(d)}
+    if node == "scour_record":
+        return {"alert_signers": str(d / "alert_signers.json")}
+    return {}
+
+
+def monitor_signers(placement: Placement | None) -> Path:
+    """The trusted signers the launcher's own monitor verifies alerts against."""
+    if placement is None:
+        return trusted_signers_file(None)
+    return (placement.keydir / "hosts" / placement.default_host / "alert_signers.json").resolve()
