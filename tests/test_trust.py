@@ -66,7 +66,7 @@ def test_a_host_identity_is_refused_once_revoked_forged_or_from_another_ca(tmp_p
     assert trust.refresh()
     assert "revoked on" in trust.check(msg)
     assert trust.check(identity_msg(keys.host_dir("s2"), "S2")) is None
-    with pytest.raises(ValueError, match="ca.pem"):
+    with pytest.raises(ValueError, match=r"ca\.pem"):
         identity.Trust(str(tmp_path / "nowhere"))
 
 
