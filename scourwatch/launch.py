@@ -27,7 +27,7 @@ from msgs_schema.records import Alert
 from scour_ros.runtime import localhost_defaults, qos_profile
 from scour_sim_node.config import SimulationConfig
 from scourwatch.scenario import Scenario
-from scourwatch.secure import Placement, monitor_signers, node_params
+from scourwatch.secure import MONITOR, Placement, monitor_signers, node_params, transport_plan, write_profiles
 from sensor_nodes.noise import REFERENCE_POWER_M2S4
 from sensor_nodes.physics import SENSOR_KEYS
 
@@ -44,6 +44,8 @@ class NodeProcess:
     """Appended to the command from the first restart on (the locator: reload its baseline)."""
     restart_at: float | None = None
     """Monotonic time a restart is due (None: none pending)."""
+    env: dict[str, str] = field(default_factory=dict)
+    """This node's own environment over the run's (``--secure``: its TLS profile)."""
 
     @property
     def restartable(self) -> bool:
@@ -54,7 +56,7 @@ class NodeProcess:
     def start(self, env: dict[str, str]) -> None:
         if self.log is None:
             self.log = open(self.log_path, "ab" if self.restarts else "wb")
-        env = {**env, "SCOURWATCH_RESTARTS": str(self.restarts)}
+        env = {**env, **self.env, "SCOURWATCH_RESTARTS": str(self.restarts)}
         self.proc = subprocess.Popen(
             self.cmd + (self.restart_args if self.restarts else []),
             env=env,
@@ -476,8 +478,11 @@ def build_nodes(options: RunOptions, scenario: Scenario) -> list[NodeProcess]:
     unknown = set(options.wrappers) - {name for name, _ in commands}
     if unknown:
         raise ValueError(f"--wrap: no node named {', '.join(sorted(unknown))}")
+    envs: dict[str, dict[str, str]] = {}
     if options.secure is not None:
-        options.secure.check([name for name, _ in commands])
+        options.secure.check([MONITOR] + [name for name, _ in commands])
+        plan = transport_plan(options.secure, [name for name, _ in commands], options.domain_id)
+        envs = write_profiles(options.secure, plan, options.log_dir / "tls")
     keep = _locator_baseline_files(options.params_file, options.log_dir)
     return [
         NodeProcess(
@@ -485,9 +490,18 @@ def build_nodes(options: RunOptions, scenario: Scenario) -> list[NodeProcess]:
             options.wrappers.get(name, []) + cmd + (keep[0] if name == "scour_locator" else []),
             options.log_dir / f"{name}.log",
             restart_args=keep[1] if name == "scour_locator" else [],
+            env=envs.get(name, {}),
         )
         for name, cmd in commands
     ]
+
+
+def _monitor_env(options: RunOptions) -> dict[str, str]:
+    profile = options.log_dir / "tls" / f"{MONITOR}.xml"
+    return {
+        "FASTRTPS_DEFAULT_PROFILES_FILE": str(profile.resolve()),
+        "ROS_AUTOMATIC_DISCOVERY_RANGE": "SYSTEM_DEFAULT",
+    }
 
 
 def shell_exports(domain_id: int) -> list[str]:
@@ -547,6 +561,8 @@ def run_graph(options: RunOptions, on_alert: Any = None, on_event: Any = None) -
     if options.stats_dir is not None:
         options.stats_dir.mkdir(parents=True, exist_ok=True)
     nodes = build_nodes(options, scenario)
+    if options.secure is not None:  # the monitor too is a participant of the TLS network
+        os.environ.update(_monitor_env(options))
     timeout_s = options.timeout_s if options.timeout_s is not None else default_timeout_s(scenario)
     result = RunResult()
     monitor = Monitor(result, on_alert, on_event, monitor_signers(options.secure))

@@ -127,3 +127,75 @@ def monitor_signers(placement: Placement | None) -> Path:
     if placement is None:
         return trusted_signers_file(None)
     return (placement.keydir / "hosts" / placement.default_host / "alert_signers.json").resolve()
+
+
+MONITOR = "scourwatch_run"
+"""The launcher's own participant (it hears alerts, the clock, diagnostics): first in the plan."""
+PORTS_PER_DOMAIN = 50
+
+
+@dataclass(frozen=True)
+class Slot:
+    """One participant's TLS endpoint: the host it runs as, the address it binds, its TCP port."""
+
+    name: str
+    host: str
+    address: str
+    port: int
+
+
+def host_address(host_dir: Path) -> str:
+    """The address a host's participants bind and are reached at: its certificate's first IP
+    (``scourwatch keys issue DIR HOST --ip A``), else loopback."""
+    from cryptography import x509
+
+    cert = x509.load_pem_x509_certificate((host_dir / "host.pem").read_bytes())
+    try:
+        san = cert.extensions.get_extension_for_class(x509.SubjectAlternativeName).value
+    except x509.ExtensionNotFound:
+        return "127.0.0.1"
+    ips = san.get_values_for_type(x509.IPAddress)
+    return str(ips[0]) if ips else "127.0.0.1"
+
+
+def base_port(domain_id: int) -> int:
+    """The first TCP port of a domain's plan (one port per participant; domains never overlap)."""
+    return 20000 + PORTS_PER_DOMAIN * domain_id
+
+
+def transport_plan(placement: Placement, nodes: list[str], domain_id: int) -> list[Slot]:
+    """Every participant of the run (the launcher's monitor first, then ``nodes`` in start order)
+    with its host, address and port."""
+    names = [MONITOR, *nodes]
+    if len(names) > PORTS_PER_DOMAIN:
+        raise ValueError(f"--secure: {len(names)} participants, at most {PORTS_PER_DOMAIN} per domain")
+    port0 = base_port(domain_id)
+    return [
+        Slot(n, placement.host_of(n), host_address(placement.host_dir(n)), port0 + k)
+        for k, n in enumerate(names)
+    ]
+
+
+def write_profiles(placement: Placement, plan: list[Slot], out_dir: Path) -> dict[str, dict[str, str]]:
+    """One Fast DDS TLS profile per participant in ``out_dir`` (paths to the keys, never the keys);
+    each lists as peers the participants before it (``scourwatch.tls_profile``: one side per pair).
+    Returns each participant's environment; ``plan.json`` says who listens where."""
+    from scourwatch.tls_profile import tls_profile
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    envs = {}
+    for k, slot in enumerate(plan):
+        peers = [(s.address, s.port) for s in plan[:k]]
+        xml = tls_profile(placement.host_dir(slot.name), slot.port, peers, interfaces=(slot.address,))
+        path = out_dir / f"{slot.name}.xml"
+        path.write_text(xml)
+        envs[slot.name] = {
+            "FASTRTPS_DEFAULT_PROFILES_FILE": str(path.resolve()),
+            "ROS_AUTOMATIC_DISCOVERY_RANGE": "SYSTEM_DEFAULT",  # LOCALHOST would swap TLS for UDP + SHM
+        }
+    (out_dir / "plan.json").write_text(
+        json.dumps(
+            [{"name": s.name, "host": s.host, "address": s.address, "port": s.port} for s in plan], indent=1
+        )
+    )
+    return envs

@@ -5,7 +5,9 @@ Why a relay and not a bridge + netem: this kernel has no ``sch_netem`` (``tc`` a
 is unknown") and no NFQUEUE, so loss and delay are applied in user space. Each host has a TUN
 interface with 10.213.8.(k+1)/24; the relay forwards every IPv4 packet to the host owning its
 destination (multicast — DDS discovery — to every other host), after ``delay_s``, dropping a
-``loss`` share at random (seeded). ``cut(host)`` drops everything to and from one host.
+``loss`` share at random (seeded). ``cut(host)`` drops everything to and from one host. With
+``capture=True`` the relay also keeps every packet it forwards (``captured``, ``payload()``: the
+link's packet capture, as tcpdump would take it).
 Test support only (needs root, ``ip`` and /dev/net/tun).
 """
 
@@ -44,8 +46,13 @@ def unavailable() -> str | None:
 
 
 class Lab:
-    def __init__(self, hosts: list[str], loss: float = 0.0, delay_s: float = 0.0, seed: int = 0) -> None:
+    def __init__(
+        self, hosts: list[str], loss: float = 0.0, delay_s: float = 0.0, seed: int = 0, capture: bool = False
+    ) -> None:
         self.hosts = list(hosts)
+        self.capture = capture
+        self.captured: list[bytes] = []
+        """Every IPv4 packet forwarded (``capture=True``)."""
         self.loss, self.delay_s = loss, delay_s
         self.rng = random.Random(seed)
         tag = os.getpid() % 10000
@@ -142,8 +149,24 @@ class Lab:
                 try:
                     os.write(self.fds[t], pkt)
                     self.stats["forwarded"] += 1
+                    if self.capture:
+                        self.captured.append(pkt)
                 except OSError:
                     self.stats["dropped"] += 1
+
+
+def payload(packets: list[bytes], proto: int) -> bytes:
+    """The TCP (6) or UDP (17) payloads of captured IPv4 packets, concatenated."""
+    out = bytearray()
+    for pkt in packets:
+        if len(pkt) < 20 or pkt[9] != proto:
+            continue
+        ihl = (pkt[0] & 0x0F) * 4
+        if proto == 6:
+            out += pkt[ihl + (pkt[ihl + 12] >> 4) * 4 :]
+        else:
+            out += pkt[ihl + 8 :]
+    return bytes(out)
 
 
 def socket_bytes(addr: str) -> bytes:
