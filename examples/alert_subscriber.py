@@ -5,6 +5,11 @@
 
 The alerts are transient local (latched): subscribe with the same durability and you get every
 alert already published, however late you join. Default QoS (volatile) would get nothing.
+
+Every alert is checked before it is believed: it must carry a signature by a trusted signer
+(``--trust alert_signers.json``; default this machine's local signer, the one `scourwatch run`
+signs with). Anyone on the domain can publish a ScourAlert; an unsigned or wrongly signed one is
+printed as UNTRUSTED and never as scour.
 """
 
 from __future__ import annotations
@@ -15,6 +20,9 @@ import rclpy
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from scour_msgs.msg import ScourAlert
 
+from msgs_schema.signing import check, load_trusted
+from scourwatch.secure import trusted_signers_file
+
 LOCATIONS = {0: "none", 1: "LHS abutment", 2: "pier", 3: "RHS abutment", 4: "several supports"}
 ALERTS_QOS = QoSProfile(
     depth=100, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
@@ -24,7 +32,9 @@ ALERTS_QOS = QoSProfile(
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--count", type=int, default=0, help="exit after N alerts (0: run until Ctrl-C)")
+    parser.add_argument("--trust", help="alert_signers.json (or a host directory holding it)")
     args = parser.parse_args()
+    trusted = load_trusted(trusted_signers_file(args.trust))
     rclpy.init()
     node = rclpy.create_node("alert_subscriber")
     seen = 0
@@ -32,6 +42,10 @@ def main() -> None:
     def on_alert(msg: ScourAlert) -> None:
         nonlocal seen
         seen += 1
+        verdict = check(msg, trusted)
+        if not verdict.trusted:
+            print(f"pass {msg.pass_id}: UNTRUSTED alert ignored ({verdict.reason})", flush=True)
+            return
         depths = ", ".join(f"{s} {d:.2f} m" for s, d in zip(msg.supports, msg.depths_m, strict=True))
         where = LOCATIONS[msg.location]
         print(f"pass {msg.pass_id}: scour at {where} ({depths}), confidence {msg.confidence:.2f}", flush=True)
