@@ -2,10 +2,10 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 10996808120
+    nanoseconds: 13994287344
   starting_time:
-    nanoseconds_since_epoch: 1797509773743355245
-  message_count: 1795
+    nanoseconds_since_epoch: 1797515709579000119
+  message_count: 1811
   topics_with_message_count:
   - topic_metadata:
       name: /clock
@@ -137,8 +137,30 @@ rosbag2_bagfile_information:
           sec: 0
           nsec: 0
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_c82a5a6211c540dfe12a60b41bc64dfdb3f0fdd11b482973d1238b0d48d813b5
+      type_description_hash: RIHS01_88483767d3825ac4ed69c09d6a551e6d44bd99c46b08ddf34bdf8ce953fdf3eb
     message_count: 1
+  - topic_metadata:
+      name: /scour/identity
+      type: scour_msgs/msg/HostIdentity
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 100
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 0
+          nsec: 0
+        lifespan:
+          sec: 0
+          nsec: 0
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 0
+          nsec: 0
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_f52db5eda7ad22406717546219b24d935100a2550f11fb44508b1c85859d3aa3
+    message_count: 0
   - topic_metadata:
       name: /diagnostics
       type: diagnostic_msgs/msg/DiagnosticArray
@@ -160,7 +182,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
-    message_count: 48
+    message_count: 64
   - topic_metadata:
       name: /bridge/raw/S1
       type: scour_msgs/msg/AccelBlock
@@ -608,9 +630,13 @@ rosbag2_bagfile_information:
   files:
   - path: sample_0.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797509773743355245
+      nanoseconds_since_epoch: 1797515709579000119
     duration:
-      nanoseconds: 10996808120
-    message_count: 1795
-  custom_data: {}
+      nanoseconds: 13994287344
+    message_count: 1811
+  custom_data:
+    scourwatch.alerts_trusted: '1'
+    scourwatch.alerts_flagged: '0'
+    scourwatch.alerts_flags: '[]'
+    scourwatch.alert_signers: local
   ros_distro: jazzy
