@@ -252,7 +252,7 @@ def _header_lines(
             else "Truth: **design** — every pass on the design model itself (depths on the 0.5 m grid)."
         ),
         "",
-        f"Code: {_code_version()}.",
+        f"Code: {CODE_AT_START}.",
         "",
         "Seeds this report was ever generated on: "
         f"{', '.join(map(str, [*config.seed_history, config.seed]))} "
@@ -284,6 +284,12 @@ def _code_version() -> str:
     if not sha:
         return "commit unknown (not a git checkout)"
     return f"commit {sha}" + (" with local changes" if dirty else "")
+
+
+CODE_AT_START = _code_version()
+"""The code a study ran on: taken when the command started (this module is imported first), not
+when the report is written — the tree may change under a long run (a report once said 'with
+local changes' of files its passes never imported)."""
 
 
 def _target_lines(judged: list[Verdict]) -> list[str]:
@@ -522,7 +528,7 @@ def write_sweep_report(
         f"{1e3 * config.axle_jitter_s:g} ms). Runner: {runner}; wall time {wall_s:.0f} s. "
         f"Generated {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}.",
         "",
-        f"Code: {_code_version()}.",
+        f"Code: {CODE_AT_START}.",
         "",
         "Seeds this report was ever generated on: "
         f"{', '.join(map(str, [*config.seed_history, config.seed]))} (this run: seed {config.seed}).",

@@ -71,9 +71,10 @@ def recorded(tmp_path_factory):
 
 def empty_in_a_pass_run() -> set[str]:
     """The recorder opens every contract topic; in a pass scenario without an axle detector or a
-    site only the axle detector's, the thermometers' and a traffic stream's (episodes, vehicles)
-    stay empty."""
+    site only the axle detector's, the thermometers', a traffic stream's (episodes, vehicles) and,
+    without --secure, the host identities stay empty."""
     empty = {contract.AXLE_CROSSINGS.name, contract.departure(contract.AXLE_DETECTOR).name}
+    empty.add(contract.IDENTITY.name)
     empty |= {contract.temperature(t).name for t in contract.THERMOMETERS}
     return empty | {contract.episodes(s).name for s in contract.SENSORS} | {contract.VEHICLE_TRUTH.name}
 
