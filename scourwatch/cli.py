@@ -854,6 +854,23 @@ def cmd_env(args: argparse.Namespace) -> int:
     """The exports that keep a user's own rclpy process on this host, as the graph's nodes are."""
     from scourwatch.launch import shell_exports
 
+    if args.secure:
+        from scourwatch.secure import joiner_env
+
+        if not args.plan:
+            raise UsageError(
+                "--secure needs --plan LOG_DIR/tls/plan.json (written by scourwatch run --secure)"
+            )
+        d = Path(args.secure)
+        host_dir = d / "hosts" / (args.as_host or "hub") if (d / "hosts").is_dir() else d
+        try:
+            exports = joiner_env(host_dir, Path(args.plan), args.port)
+        except ValueError as exc:
+            raise UsageError(str(exc)) from None
+        print('# eval "$(scourwatch env --secure …)": your own rclpy process then joins the run over TLS')
+        print(f"export ROS_DOMAIN_ID={_domain(args, 42)}")
+        print("\n".join(f"export {k}={shlex.quote(v)}" for k, v in exports.items()))
+        return 0
     print('# eval "$(scourwatch env)": your own rclpy process then stays on loopback, on this domain')
     print("\n".join(shell_exports(_domain(args, 42))))
     return 0
@@ -882,6 +899,12 @@ def _add_ros_tools(sub: Any) -> None:
     p.set_defaults(func=cmd_topics)
     p = sub.add_parser("env", help="the exports that keep your own rclpy process on loopback")
     p.add_argument("--domain-id", type=int, help="DDS domain (default: $ROS_DOMAIN_ID, else 42)")
+    p.add_argument("--secure", metavar="KEYDIR", help="join a --secure run over TLS as a host of KEYDIR")
+    p.add_argument("--as", dest="as_host", metavar="HOST", help="--secure: the host you are (default hub)")
+    p.add_argument("--plan", metavar="PLAN", help="--secure: the run's LOG_DIR/tls/plan.json")
+    p.add_argument(
+        "--port", type=int, metavar="N", help="--secure: your TCP port (default: after the plan's)"
+    )
     p.set_defaults(func=cmd_env)
 
 

@@ -56,8 +56,10 @@ def local_signer() -> Path:
 
 
 def trusted_signers_file(path: Path | str | None = None) -> Path:
-    """An ``alert_signers.json``: ``path`` itself, or the one in directory ``path``; None: the local
-    signer's (made if absent)."""
+    """An ``alert_signers.json``: ``path`` itself, or the one in directory ``path``; None:
+    ``$SCOURWATCH_TRUST`` (``scourwatch env --secure`` exports it), else the local signer's."""
+    if path is None and os.environ.get("SCOURWATCH_TRUST"):
+        path = os.environ["SCOURWATCH_TRUST"]
     if path is None:
         return local_signer() / "alert_signers.json"
     p = Path(path)
@@ -199,3 +201,27 @@ def write_profiles(placement: Placement, plan: list[Slot], out_dir: Path) -> dic
         )
     )
     return envs
+
+
+def joiner_env(host_dir: Path, plan_file: Path, port: int | None = None) -> dict[str, str]:
+    """What a user's own rclpy process (``echo``, a subscriber) needs to join a ``--secure`` run
+    as a participant of ``host_dir``'s host: a TLS profile listing every participant of the run's
+    ``plan.json`` as a peer, on ``port`` (default: the one after the plan's last), and the
+    network's trusted signers."""
+    from scourwatch.tls_profile import tls_profile
+
+    try:
+        plan = json.loads(Path(plan_file).read_text())
+        peers = [(str(s["address"]), int(s["port"])) for s in plan]
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise ValueError(f"--plan {plan_file}: not a run's plan.json ({exc})") from None
+    if not (host_dir / "host.pem").exists():
+        raise ValueError(f"--secure: {host_dir} is not a host directory (scourwatch keys issue)")
+    port = port if port is not None else max(p for _, p in peers) + 1
+    profile = Path(plan_file).parent / f"join_{port}.xml"
+    profile.write_text(tls_profile(host_dir, port, peers, interfaces=(host_address(host_dir),)))
+    return {
+        "FASTRTPS_DEFAULT_PROFILES_FILE": str(profile.resolve()),
+        "ROS_AUTOMATIC_DISCOVERY_RANGE": "SYSTEM_DEFAULT",
+        "SCOURWATCH_TRUST": str((host_dir / "alert_signers.json").resolve()),
+    }

@@ -186,15 +186,37 @@ def test_revoking_a_sensor_hosts_certificate_takes_it_offline_and_the_rest_decid
     certificate is revoked (the new CRL lands in the locator's host directory); the locator
     refuses S3 from then on and locates the pier's scour from S1, S2 and S4."""
     keys = network(tmp_path)
-    logs, alerts = tmp_path / "logs", tmp_path / "alerts.json"
+    logs, alerts, d = tmp_path / "logs", tmp_path / "alerts.json", domain()
     when_logged(logs / "scour_locator.log", "pass 1:", lambda: keys.revoke("s3"))
+    echo: dict[str, subprocess.Popen] = {}
+
+    def join() -> None:  # a user's echo joins the TLS run as a participant of the hub
+        exports = subprocess.run(
+            [*SCOURWATCH, "env", "--secure", str(keys.root), "--as", "hub", "--domain-id", d,
+             "--plan", str(logs / "tls" / "plan.json")],
+            capture_output=True, text=True, check=True, env=env(),
+        ).stdout  # fmt: skip
+        e = {**env(), **dict(line[len("export ") :].split("=", 1) for line in exports.splitlines()[1:])}
+        echo["p"] = subprocess.Popen(
+            [*SCOURWATCH, "echo", "/scour/alerts", "--count", "1", "--timeout", "200"],
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=e,
+        )  # fmt: skip
+
+    joiner = when_logged(logs / "scour_locator.log", "listening to", join)
     on = [x for k in range(1, 5) for x in ("--on", f"scour_sensor_S{k}=s{k}")]
     r = subprocess.run(
-        [*SCOURWATCH, "run", "--scenario", str(SCENARIO), "--params", str(PARAMS), "--domain-id", domain(),
+        [*SCOURWATCH, "run", "--scenario", str(SCENARIO), "--params", str(PARAMS), "--domain-id", d,
          "--log-dir", str(logs), "--alerts-json", str(alerts), "--secure", str(keys.root), *on],
         capture_output=True, text=True, timeout=400, env=env(),
     )  # fmt: skip
     assert r.returncode == 0, r.stdout + r.stderr
+    joiner.join(timeout=60)
+    assert "p" in echo, (logs / "scour_locator.log").read_text()
+    out, err = echo["p"].communicate(timeout=230)
+    assert echo["p"].returncode == 0, err
+    assert (
+        out.startswith("# TRUSTED (signed by hub)") and yaml.safe_load(out.split("---")[0])["location"] == 2
+    )
     log = (logs / "scour_locator.log").read_text()
     assert "pass 0: learning baseline (window from sample" in log
     assert "at S1, S2, S3, S4;" in log.split("pass 1:")[1].split("\n")[0]  # S3 trusted before
