@@ -55,7 +55,7 @@ bench: install
 	$(PY) bench/run.py --out bench/results.json
 
 # The randomised study (issue 12: the field is not the model): 10 bridges drawn, 10 baseline passes
-# each, 1000 test passes, continuous depths (13 min on 2 cores, measured 2026-12-17; 57 min before the VBI speed-ups); `make study PASSES=20` is a smoke
+# each, 1000 test passes, continuous depths (13 min on 2 cores, measured 2026-12-17); `make study PASSES=20` is a smoke
 # run. docs/study/ was generated on SEED 2026, a seed never used before (0 and 1: earlier reports).
 PASSES  ?= 1000
 SEED    ?= 2026
