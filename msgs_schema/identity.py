@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import datetime as dt
 import struct
+from pathlib import Path
 from typing import Any
 
 from cryptography import x509
@@ -22,13 +23,10 @@ from cryptography.exceptions import InvalidSignature
 from cryptography.hazmat.primitives import hashes
 from cryptography.hazmat.primitives.asymmetric import ec
 
+from msgs_schema.signing import pack_str
+
 DOMAIN_TAG = b"scourwatch/HostIdentity/v1\x00"
 """Prefixed to what is signed: an identity signature never verifies as anything else."""
-
-
-def _str(s: str) -> bytes:
-    b = s.encode()
-    return struct.pack("<I", len(b)) + b
 
 
 def signed_bytes(msg: Any) -> bytes:
@@ -37,10 +35,10 @@ def signed_bytes(msg: Any) -> bytes:
     return b"".join(
         [
             DOMAIN_TAG,
-            _str(str(msg.node)),
-            _str(str(msg.sensor)),
+            pack_str(str(msg.node)),
+            pack_str(str(msg.sensor)),
             struct.pack("<iI", int(stamp.sec), int(stamp.nanosec)),
-            _str(str(msg.certificate_pem)),
+            pack_str(str(msg.certificate_pem)),
         ]
     )
 
@@ -115,8 +113,6 @@ class Trust:
     when its file changes (a host revoked while the graph runs is refused from then on)."""
 
     def __init__(self, directory: str) -> None:
-        from pathlib import Path
-
         self.directory = Path(directory)
         try:
             self.ca_pem = (self.directory / "ca.pem").read_bytes()
@@ -156,8 +152,6 @@ class Trust:
 
 def load_host(host_dir: str) -> tuple[str, ec.EllipticCurvePrivateKey]:
     """A host directory's certificate (PEM text) and private key (``scourwatch keys issue``)."""
-    from pathlib import Path
-
     from cryptography.hazmat.primitives import serialization
 
     d = Path(host_dir)

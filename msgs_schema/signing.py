@@ -27,14 +27,15 @@ DOMAIN_TAG = b"scourwatch/ScourAlert/v1\x00"
 """Prefixed to what is signed, so a signature over anything else never verifies as an alert."""
 
 
-def _str(s: str) -> bytes:
+def pack_str(s: str) -> bytes:
+    """A string as signed bytes: its UTF-8 length (uint32 LE), then the bytes."""
     b = s.encode()
     return struct.pack("<I", len(b)) + b
 
 
 def _strs(xs: Any) -> bytes:
     xs = list(xs)
-    return struct.pack("<I", len(xs)) + b"".join(_str(str(x)) for x in xs)
+    return struct.pack("<I", len(xs)) + b"".join(pack_str(str(x)) for x in xs)
 
 
 def _floats(xs: Any) -> bytes:
@@ -47,9 +48,9 @@ def signed_bytes(msg: Any, signer: str) -> bytes:
     stamp = msg.header.stamp
     parts = [
         DOMAIN_TAG,
-        _str(signer),
+        pack_str(signer),
         struct.pack("<iI", int(stamp.sec), int(stamp.nanosec)),
-        _str(str(msg.header.frame_id)),
+        pack_str(str(msg.header.frame_id)),
         struct.pack("<IB", int(msg.pass_id), int(msg.location)),
         _strs(msg.supports),
         _strs(msg.modes),

@@ -852,7 +852,7 @@ def cmd_topics(args: argparse.Namespace) -> int:
 
 def cmd_env(args: argparse.Namespace) -> int:
     """The exports that keep a user's own rclpy process on this host, as the graph's nodes are."""
-    from scourwatch.launch import shell_exports
+    from scourwatch.launch import export_lines, shell_exports
 
     if args.secure:
         from scourwatch.secure import joiner_env
@@ -868,8 +868,7 @@ def cmd_env(args: argparse.Namespace) -> int:
         except ValueError as exc:
             raise UsageError(str(exc)) from None
         print('# eval "$(scourwatch env --secure …)": your own rclpy process then joins the run over TLS')
-        print(f"export ROS_DOMAIN_ID={_domain(args, 42)}")
-        print("\n".join(f"export {k}={shlex.quote(v)}" for k, v in exports.items()))
+        print("\n".join(export_lines({"ROS_DOMAIN_ID": str(_domain(args, 42)), **exports})))
         return 0
     print('# eval "$(scourwatch env)": your own rclpy process then stays on loopback, on this domain')
     print("\n".join(shell_exports(_domain(args, 42))))

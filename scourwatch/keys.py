@@ -60,7 +60,7 @@ def _now() -> dt.datetime:
     return dt.datetime.now(dt.UTC).replace(microsecond=0)
 
 
-def _write_private(path: Path, key: ec.EllipticCurvePrivateKey | Ed25519PrivateKey) -> None:
+def write_private_key(path: Path, key: ec.EllipticCurvePrivateKey | Ed25519PrivateKey) -> None:
     """Write a private key readable by its owner only (created 0600, never wider for an instant)."""
     data = key.private_bytes(
         serialization.Encoding.PEM, serialization.PrivateFormat.PKCS8, serialization.NoEncryption()
@@ -113,7 +113,7 @@ class KeyDir:
             .add_extension(x509.SubjectKeyIdentifier.from_public_key(key.public_key()), critical=False)
             .sign(key, hashes.SHA256())
         )
-        _write_private(self.ca_dir / "ca.key", key)
+        write_private_key(self.ca_dir / "ca.key", key)
         _write_public(self.ca_dir / "ca.pem", cert.public_bytes(serialization.Encoding.PEM))
         self._save_index([])
         self._write_crl(key, cert, [])
@@ -186,10 +186,10 @@ class KeyDir:
         out = self.host_dir(host)
         if out.exists():  # a revoked host's old files: replaced, never reused
             shutil.rmtree(out)
-        _write_private(out / "host.key", key)
+        write_private_key(out / "host.key", key)
         _write_public(out / "host.pem", cert.public_bytes(serialization.Encoding.PEM))
         alert_key = signing.new_key()
-        _write_private(out / "alert.key", alert_key)
+        write_private_key(out / "alert.key", alert_key)
         shutil.copyfile(self.ca_dir / "ca.pem", out / "ca.pem")
         self._save_index([*issued, Issued(host, serial, cert.not_valid_after_utc.isoformat())])
         signers = self._signers()

@@ -27,7 +27,15 @@ from msgs_schema.records import Alert
 from scour_ros.runtime import localhost_defaults, qos_profile
 from scour_sim_node.config import SimulationConfig
 from scourwatch.scenario import Scenario
-from scourwatch.secure import MONITOR, Placement, monitor_signers, node_params, transport_plan, write_profiles
+from scourwatch.secure import (
+    MONITOR,
+    Placement,
+    monitor_signers,
+    node_params,
+    participant_env,
+    transport_plan,
+    write_profiles,
+)
 from sensor_nodes.noise import REFERENCE_POWER_M2S4
 from sensor_nodes.physics import SENSOR_KEYS
 
@@ -496,18 +504,15 @@ def build_nodes(options: RunOptions, scenario: Scenario) -> list[NodeProcess]:
     ]
 
 
-def _monitor_env(options: RunOptions) -> dict[str, str]:
-    profile = options.log_dir / "tls" / f"{MONITOR}.xml"
-    return {
-        "FASTRTPS_DEFAULT_PROFILES_FILE": str(profile.resolve()),
-        "ROS_AUTOMATIC_DISCOVERY_RANGE": "SYSTEM_DEFAULT",
-    }
-
-
 def shell_exports(domain_id: int) -> list[str]:
     """``export K=V`` lines that put a shell's processes where the graph's nodes are (loopback
     DDS profile, the domain, one BLAS thread)."""
-    return [f"export {k}={shlex.quote(v)}" for k, v in sorted(localhost_defaults({}, domain_id).items())]
+    return export_lines(dict(sorted(localhost_defaults({}, domain_id).items())))
+
+
+def export_lines(env: dict[str, str]) -> list[str]:
+    """``export K=V`` lines, values shell-quoted, in ``env``'s order."""
+    return [f"export {k}={shlex.quote(v)}" for k, v in env.items()]
 
 
 def by_hand_script(options: RunOptions) -> str:
@@ -562,7 +567,7 @@ def run_graph(options: RunOptions, on_alert: Any = None, on_event: Any = None) -
         options.stats_dir.mkdir(parents=True, exist_ok=True)
     nodes = build_nodes(options, scenario)
     if options.secure is not None:  # the monitor too is a participant of the TLS network
-        os.environ.update(_monitor_env(options))
+        os.environ.update(participant_env(options.log_dir / "tls" / f"{MONITOR}.xml"))
     timeout_s = options.timeout_s if options.timeout_s is not None else default_timeout_s(scenario)
     result = RunResult()
     monitor = Monitor(result, on_alert, on_event, monitor_signers(options.secure))

@@ -36,17 +36,12 @@ def local_signer() -> Path:
     d = local_keys_dir()
     key_path, signers = d / "alert.key", d / "alert_signers.json"
     if not key_path.exists():
-        from cryptography.hazmat.primitives import serialization
+        from scourwatch.keys import write_private_key
 
-        d.mkdir(parents=True, exist_ok=True)
         key = signing.new_key()
-        pem = key.private_bytes(
-            serialization.Encoding.PEM, serialization.PrivateFormat.PKCS8, serialization.NoEncryption()
-        )
         tmp = d / "alert.key.tmp"
-        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
-        with os.fdopen(fd, "wb") as f:
-            f.write(pem)
+        tmp.unlink(missing_ok=True)  # a torn earlier attempt
+        write_private_key(tmp, key)
         tmp.replace(key_path)
         signers.write_text(json.dumps({LOCAL_SIGNER: signing.public_b64(key)}, indent=1))
     elif not signers.exists():
@@ -104,11 +99,10 @@ class Placement:
 def node_params(node: str, placement: Placement | None) -> dict[str, Any]:
     """The key parameters of one node of the graph (none for nodes that hold no keys)."""
     if placement is None:
-        local = local_signer()
         if node == "scour_locator":
-            return {"alert_key": str(local / "alert.key"), "alert_signer": LOCAL_SIGNER}
+            return {"alert_key": str(local_signer() / "alert.key"), "alert_signer": LOCAL_SIGNER}
         if node == "scour_record":
-            return {"alert_signers": str(local / "alert_signers.json")}
+            return {"alert_signers": str(local_signer() / "alert_signers.json")}
         return {}
     d = placement.host_dir(node)
     if node == "scour_locator":
@@ -178,6 +172,14 @@ def transport_plan(placement: Placement, nodes: list[str], domain_id: int) -> li
     ]
 
 
+def participant_env(profile: Path) -> dict[str, str]:
+    """The environment of a process whose DDS participant loads TLS ``profile``."""
+    return {
+        "FASTRTPS_DEFAULT_PROFILES_FILE": str(profile.resolve()),
+        "ROS_AUTOMATIC_DISCOVERY_RANGE": "SYSTEM_DEFAULT",  # LOCALHOST would swap TLS for UDP + SHM
+    }
+
+
 def write_profiles(placement: Placement, plan: list[Slot], out_dir: Path) -> dict[str, dict[str, str]]:
     """One Fast DDS TLS profile per participant in ``out_dir`` (paths to the keys, never the keys);
     each lists as peers the participants before it (``scourwatch.tls_profile``: one side per pair).
@@ -191,10 +193,7 @@ def write_profiles(placement: Placement, plan: list[Slot], out_dir: Path) -> dic
         xml = tls_profile(placement.host_dir(slot.name), slot.port, peers, interfaces=(slot.address,))
         path = out_dir / f"{slot.name}.xml"
         path.write_text(xml)
-        envs[slot.name] = {
-            "FASTRTPS_DEFAULT_PROFILES_FILE": str(path.resolve()),
-            "ROS_AUTOMATIC_DISCOVERY_RANGE": "SYSTEM_DEFAULT",  # LOCALHOST would swap TLS for UDP + SHM
-        }
+        envs[slot.name] = participant_env(path)
     (out_dir / "plan.json").write_text(
         json.dumps(
             [{"name": s.name, "host": s.host, "address": s.address, "port": s.port} for s in plan], indent=1
@@ -220,8 +219,4 @@ def joiner_env(host_dir: Path, plan_file: Path, port: int | None = None) -> dict
     port = port if port is not None else max(p for _, p in peers) + 1
     profile = Path(plan_file).parent / f"join_{port}.xml"
     profile.write_text(tls_profile(host_dir, port, peers, interfaces=(host_address(host_dir),)))
-    return {
-        "FASTRTPS_DEFAULT_PROFILES_FILE": str(profile.resolve()),
-        "ROS_AUTOMATIC_DISCOVERY_RANGE": "SYSTEM_DEFAULT",
-        "SCOURWATCH_TRUST": str((host_dir / "alert_signers.json").resolve()),
-    }
+    return {**participant_env(profile), "SCOURWATCH_TRUST": str((host_dir / "alert_signers.json").resolve())}

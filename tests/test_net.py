@@ -58,6 +58,19 @@ def single_host(tmp_path: Path) -> list:
     return json.loads(alerts.read_text())
 
 
+def assert_same_alert(alerts: list, reference: list) -> None:
+    """One alert, the single host's: same pass, support, sensors, and numbers to 1e-9 (the same
+    samples reached the locator)."""
+    assert len(alerts) == len(reference) == 1
+    a, b = alerts[0], reference[0]
+    assert (a["pass"], a["location"], a["supports"], a["sensors_used"]) == (
+        b["pass"], b["location"], b["supports"], b["sensors_used"],
+    )  # fmt: skip
+    assert a["depths_m"]["pier"] == pytest.approx(b["depths_m"]["pier"], rel=1e-9)
+    for m, v in b["shifts_percent"].items():
+        assert a["shifts_percent"][m] == pytest.approx(v, rel=1e-9, abs=1e-12)
+
+
 @pytest.mark.skipif(REASON is not None, reason=REASON or "")
 def test_lossy_delayed_links_give_the_single_host_alerts(tmp_path):
     reference = single_host(tmp_path / "single")
@@ -70,15 +83,8 @@ def test_lossy_delayed_links_give_the_single_host_alerts(tmp_path):
     assert stats["dropped"] > 100 and stats["forwarded"] > 5000, stats  # the links did carry it, lossily
     # The control of the TLS test's capture: plain DDS shows its topics on the link.
     assert b"rt/bridge/sensor/S1" in wire and b"rt/bridge/raw/S1" in wire
-    assert len(alerts) == len(reference) == 1
-    a, b = alerts[0], reference[0]
-    assert (a["pass"], a["location"], a["supports"], a["sensors_used"]) == (
-        b["pass"], b["location"], b["supports"], b["sensors_used"],
-    )  # fmt: skip
     # Reliable QoS repaired every loss: the same samples, so the same numbers.
-    assert a["depths_m"]["pier"] == pytest.approx(b["depths_m"]["pier"], rel=1e-9)
-    for m, v in b["shifts_percent"].items():
-        assert a["shifts_percent"][m] == pytest.approx(v, rel=1e-9, abs=1e-12)
+    assert_same_alert(alerts, reference)
 
 
 @pytest.mark.skipif(REASON is not None, reason=REASON or "")
@@ -178,12 +184,7 @@ def test_over_tls_the_hosts_give_the_single_host_alerts_and_a_rogue_host_gets_no
         stats = dict(lab.stats)
     assert r.returncode == 0, r.stdout + r.stderr
     # 1. The same alerts as on one host, from the same samples.
-    assert len(alerts) == len(reference) == 1
-    a, b = alerts[0], reference[0]
-    assert (a["pass"], a["location"], a["supports"], a["sensors_used"]) == (
-        b["pass"], b["location"], b["supports"], b["sensors_used"],
-    )  # fmt: skip
-    assert a["depths_m"]["pier"] == pytest.approx(b["depths_m"]["pier"], rel=1e-9)
+    assert_same_alert(alerts, reference)
     # ... over TLS: the link carried megabytes of TLS records and not one byte of DDS in clear —
     # no topic name, no RTPS header, none of the recorded samples (raw ones cross it too).
     assert stats["forwarded"] > 5000 and len(wire) > 1_000_000, (stats, len(wire))

@@ -34,7 +34,6 @@ class Recorder(ScourNode):
             raise ValueError("parameter bag is required")
         self.writer = BagWriter(folder, chunk_size=v["chunk_size"])
         self.trusted = signing.load_trusted(v["alert_signers"]) if v["alert_signers"] else {}
-        self.signers_file = v["alert_signers"]
         self.alerts_trusted = 0
         self.alerts_flagged: list[dict[str, Any]] = []
         """Every alert not signed by a trusted signer: its index on /scour/alerts, when, why."""
