@@ -119,10 +119,11 @@ def node_params(node: str, placement: Placement | None) -> dict[str, Any]:
 
 
 def monitor_signers(placement: Placement | None) -> Path:
-    """The trusted signers the launcher's own monitor verifies alerts against."""
+    """The trusted signers the launcher's own monitor verifies alerts against: those its run's
+    locator signs for (the local signer's, or the monitor's host's), never ``$SCOURWATCH_TRUST``."""
     if placement is None:
-        return trusted_signers_file(None)
-    return (placement.keydir / "hosts" / placement.default_host / "alert_signers.json").resolve()
+        return local_signer() / "alert_signers.json"
+    return placement.host_dir(MONITOR) / "alert_signers.json"
 
 
 MONITOR = "scourwatch_run"
