@@ -9,7 +9,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export ROS_DOMAIN_ID ?= 42
 export MPLBACKEND ?= Agg
 
-.PHONY: install test test-net test-load test-colcon test-traffic demo lint bench study soak soak-sweep sample-bag clean
+.PHONY: install test test-net test-load test-colcon test-traffic test-startup test-startup-plain demo lint bench study soak soak-sweep sample-bag clean
 
 install: $(STAMP)
 	@$(PY) -m scour_ros.build_interfaces
@@ -37,6 +37,14 @@ test-load: install
 test-traffic: install
 	$(PY) -m pytest -q -m traffic tests/test_traffic_graph.py
 
+# Start-up without races: the graph started 30 times plainly and 20 times --secure (≈ 17 min);
+# .ci/run runs the plain 30 (≈ 10 min): the secure half still meets a Fast DDS TCP pair that never
+# matches about once in 20 starts (tests/test_startup.py).
+test-startup: install
+	$(PY) -m pytest -q -m startup tests/test_startup.py
+test-startup-plain: install
+	$(PY) -m pytest -q -m "startup and not startup_secure" tests/test_startup.py
+
 test-colcon: install
 	$(PY) -m pytest -q -m colcon tests/test_colcon.py
 
@@ -52,17 +60,20 @@ demo: install
 
 bench: install
 	$(PY) -m pip install --quiet -e '.[bench]'
-	$(PY) bench/run.py --out bench/results.json
+	$(PY) bench/run.py --out docs/bench/results.json
 
-# The randomised study (issue 12: the field is not the model): 10 bridges drawn, 10 baseline passes
-# each, 1000 test passes, continuous depths (13 min on 2 cores, measured 2026-12-17); `make study PASSES=20` is a smoke
-# run. docs/study/ was generated on SEED 2026, a seed never used before (0 and 1: earlier reports).
+# The randomised study (the field is not the model): 10 bridges drawn, 10 baseline passes each,
+# 1000 test passes, continuous depths (13 min on 2 cores); `make study PASSES=20` is a smoke run.
+# Every run is entered in the seed ledger docs/seeds.json (SEED_ROLE: test unless said; the report's
+# header says from the ledger whether its seed was fresh). docs/study/ was made with
+# SEED=5102 SEED_ROLE=report (location_log10_odds chosen on the tuning seed 5101).
 PASSES  ?= 1000
-SEED    ?= 2026
+SEED    ?= 5102
+SEED_ROLE ?= test
 BRIDGES ?= 10
 study: install
 	$(VENV)/bin/scourwatch study --truth random --bridges $(BRIDGES) --baseline-passes 10 \
-		--passes $(PASSES) --seed $(SEED) --seed-history 0 1 --out out/study
+		--passes $(PASSES) --seed $(SEED) --seed-role $(SEED_ROLE) --out out/study
 
 # Issue 13: which accelerometer a bridge needs — the same 200 test passes (+ 10 baseline) at each
 # noise density on all four channels, windows from the deck-end axle detector (study-sensors) or
@@ -74,10 +85,10 @@ SENSOR_PASSES ?= 200
 .PHONY: study-sensors study-sensors-accel
 study-sensors: install
 	$(VENV)/bin/scourwatch study --noise-density $(DENSITIES) --departures axle --passes $(SENSOR_PASSES) \
-		--baseline-passes 10 --seed $(SENSOR_SEED) --seed-history 3 --no-ssi --no-fig13 --out out/study-sensors
+		--baseline-passes 10 --seed $(SENSOR_SEED) --seed-role $(SEED_ROLE) --no-ssi --no-fig13 --out out/study-sensors
 study-sensors-accel: install
 	$(VENV)/bin/scourwatch study --noise-density $(DENSITIES) --departures accelerometers \
-		--passes $(SENSOR_PASSES) --baseline-passes 10 --seed $(SENSOR_SEED) --seed-history 3 --no-ssi \
+		--passes $(SENSOR_PASSES) --baseline-passes 10 --seed $(SENSOR_SEED) --seed-role $(SEED_ROLE) --no-ssi \
 		--no-fig13 --out out/study-sensors-accel
 
 # Issue 14: a year on site. `campaigns`: 3 healthy years on each site (365 d × 8 windows) and 60

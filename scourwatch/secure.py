@@ -133,12 +133,19 @@ PORTS_PER_DOMAIN = 50
 
 @dataclass(frozen=True)
 class Slot:
-    """One participant's TLS endpoint: the host it runs as, the address it binds, its TCP port."""
+    """One participant's TLS endpoint: the host it runs as, the address it binds, its TCP port,
+    and its DDS participant id in its domain (its rank: ``tls_profile`` says why it is fixed)."""
 
     name: str
     host: str
     address: str
     port: int
+    domain_id: int = 0
+    participant_id: int = 0
+
+    def peer(self) -> tuple[str, int, int]:
+        """How another participant lists this one (``tls_profile``'s peers)."""
+        return (self.address, self.port, self.participant_id)
 
 
 def host_address(host_dir: Path) -> str:
@@ -168,7 +175,7 @@ def transport_plan(placement: Placement, nodes: list[str], domain_id: int) -> li
         raise ValueError(f"--secure: {len(names)} participants, at most {PORTS_PER_DOMAIN} per domain")
     port0 = base_port(domain_id)
     return [
-        Slot(n, placement.host_of(n), host_address(placement.host_dir(n)), port0 + k)
+        Slot(n, placement.host_of(n), host_address(placement.host_dir(n)), port0 + k, domain_id, k)
         for k, n in enumerate(names)
     ]
 
@@ -190,14 +197,31 @@ def write_profiles(placement: Placement, plan: list[Slot], out_dir: Path) -> dic
     out_dir.mkdir(parents=True, exist_ok=True)
     envs = {}
     for k, slot in enumerate(plan):
-        peers = [(s.address, s.port) for s in plan[:k]]
-        xml = tls_profile(placement.host_dir(slot.name), slot.port, peers, interfaces=(slot.address,))
+        xml = tls_profile(
+            placement.host_dir(slot.name),
+            slot.port,
+            [s.peer() for s in plan[:k]],
+            interfaces=(slot.address,),
+            domain_id=slot.domain_id,
+            participant_id=slot.participant_id,
+        )
         path = out_dir / f"{slot.name}.xml"
         path.write_text(xml)
         envs[slot.name] = participant_env(path)
     (out_dir / "plan.json").write_text(
         json.dumps(
-            [{"name": s.name, "host": s.host, "address": s.address, "port": s.port} for s in plan], indent=1
+            [
+                {
+                    "name": s.name,
+                    "host": s.host,
+                    "address": s.address,
+                    "port": s.port,
+                    "domain_id": s.domain_id,
+                    "participant_id": s.participant_id,
+                }
+                for s in plan
+            ],
+            indent=1,
         )
     )
     return envs
@@ -212,12 +236,32 @@ def joiner_env(host_dir: Path, plan_file: Path, port: int | None = None) -> dict
 
     try:
         plan = json.loads(Path(plan_file).read_text())
-        peers = [(str(s["address"]), int(s["port"])) for s in plan]
-    except (OSError, ValueError, KeyError, TypeError) as exc:
-        raise ValueError(f"--plan {plan_file}: not a run's plan.json ({exc})") from None
+        slots = [
+            Slot(str(s["name"]), str(s["host"]), str(s["address"]), int(s["port"]), int(s["domain_id"]),
+                 int(s["participant_id"]))
+            for s in plan
+        ]  # fmt: skip
+        domain_id = slots[0].domain_id
+    except (OSError, ValueError, KeyError, TypeError, IndexError) as exc:
+        raise ValueError(f"--plan {plan_file}: not a run's plan.json ({exc!r})") from None
     if not (host_dir / "host.pem").exists():
         raise ValueError(f"--secure: {host_dir} is not a host directory (scourwatch keys issue)")
-    port = port if port is not None else max(p for _, p in peers) + 1
+    port = port if port is not None else max(s.port for s in slots) + 1
+    participant_id = port - base_port(domain_id)
+    if not len(slots) <= participant_id < PORTS_PER_DOMAIN:
+        raise ValueError(
+            f"--port {port}: a joiner of domain {domain_id} takes a port in"
+            f" {base_port(domain_id) + len(slots)}–{base_port(domain_id) + PORTS_PER_DOMAIN - 1}"
+        )
     profile = Path(plan_file).parent / f"join_{port}.xml"
-    profile.write_text(tls_profile(host_dir, port, peers, interfaces=(host_address(host_dir),)))
+    profile.write_text(
+        tls_profile(
+            host_dir,
+            port,
+            [s.peer() for s in slots],
+            interfaces=(host_address(host_dir),),
+            domain_id=domain_id,
+            participant_id=participant_id,
+        )
+    )
     return {**participant_env(profile), "SCOURWATCH_TRUST": str((host_dir / "alert_signers.json").resolve())}

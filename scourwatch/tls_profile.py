@@ -10,6 +10,13 @@ Peers: when two participants both listen and each lists the other, Fast DDS 2.14
 connection in our tests; so each pair is connected from one side only — a participant lists the
 peers ranked before it (``peers``), the others find it.
 
+Participant ids: over TCP a participant's discovery listens on a *logical* port of its TCP port,
+7400 + 250·domain + 10 + 2·participant id. A peer locator without one is tried at the ids 0–3 only
+(``maxInitialPeersRange``), and ids are handed out in the order the processes happen to start: a
+participant that drew id 4 or more was never found by the peers that listed it (the sim waited 60 s
+for S1 in 1 of 12 ``--secure`` starts). So every participant is given its id, and each peer is
+listed with its logical port.
+
 The process that loads it must not also set ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` (rmw then
 replaces the profile's transports by UDP and shared memory): use ``SYSTEM_DEFAULT`` — the
 profile itself confines DDS to the given peers and, with ``interfaces``, to those addresses.
@@ -17,33 +24,53 @@ profile itself confines DDS to the given peers and, with ``interfaces``, to thos
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from xml.sax.saxutils import escape
 
+DISCOVERY_PORT_BASE, DOMAIN_GAIN, UNICAST_OFFSET, PARTICIPANT_GAIN = 7400, 250, 10, 2
+"""The RTPS well-known port rule (Fast DDS defaults): a participant's metatraffic unicast port."""
+MAX_PARTICIPANT_ID = 119
+"""The highest participant id whose ports stay below 65536 in every domain Fast DDS allows."""
+
 TLS_OPTIONS = ("DEFAULT_WORKAROUNDS", "NO_SSLV2", "NO_SSLV3", "NO_TLSV1", "NO_TLSV1_1", "SINGLE_DH_USE")
+
+
+def discovery_port(domain_id: int, participant_id: int) -> int:
+    """The logical port a participant's discovery listens on (the RTPS rule, Fast DDS defaults)."""
+    return DISCOVERY_PORT_BASE + DOMAIN_GAIN * domain_id + UNICAST_OFFSET + PARTICIPANT_GAIN * participant_id
 
 
 def tls_profile(
     host_dir: Path | str,
     listen_port: int,
-    peers: list[tuple[str, int]] | tuple[tuple[str, int], ...] = (),
+    peers: Sequence[tuple[str, int, int]] = (),
     interfaces: tuple[str, ...] = (),
+    domain_id: int = 0,
+    participant_id: int = 0,
 ) -> str:
     """The XML (FASTRTPS_DEFAULT_PROFILES_FILE) for one participant of ``host_dir``'s host
-    (``scourwatch keys issue`` made it): listen on ``listen_port``, connect to ``peers``
-    ((address, port) each), bind and announce only ``interfaces`` when given."""
+    (``scourwatch keys issue`` made it): participant ``participant_id`` of ``domain_id``, listening
+    on ``listen_port``, connecting to ``peers`` ((address, TCP port, participant id) each), bound
+    to and announcing only ``interfaces`` when given."""
     d = Path(host_dir).resolve()
     for name in ("host.key", "host.pem", "ca.pem"):
         if not (d / name).is_file():
             raise FileNotFoundError(
                 f"{d / name}: missing (is {d} a host directory of `scourwatch keys issue`?)"
             )
-    if not 0 < listen_port < 65536 or any(not 0 < p < 65536 for _, p in peers):
+    if not 0 < listen_port < 65536 or any(not 0 < p < 65536 for _, p, _ in peers):
         raise ValueError(f"TCP ports must be 1–65535 (listen {listen_port}, peers {list(peers)})")
+    ids = [participant_id, *(i for _, _, i in peers)]
+    if any(not 0 <= i <= MAX_PARTICIPANT_ID for i in ids) or not 0 <= domain_id <= 232:
+        raise ValueError(
+            f"participant ids must be 0–{MAX_PARTICIPANT_ID}, the domain 0–232 (got {ids}, {domain_id})"
+        )
     whitelist = "".join(f"<address>{escape(a)}</address>" for a in interfaces)
     peer_xml = "".join(
-        f"<locator><tcpv4><address>{escape(a)}</address><physical_port>{p}</physical_port></tcpv4></locator>"
-        for a, p in peers
+        f"<locator><tcpv4><address>{escape(a)}</address><physical_port>{p}</physical_port>"
+        f"<port>{discovery_port(domain_id, i)}</port></tcpv4></locator>"
+        for a, p, i in peers
     )
     options = "".join(f"<option>{o}</option>" for o in TLS_OPTIONS)
     return f"""<?xml version="1.0" encoding="UTF-8"?>
@@ -67,6 +94,7 @@ def tls_profile(
   </transport_descriptors>
   <participant profile_name="scourwatch_tls" is_default_profile="true">
     <rtps>
+      <participantID>{participant_id}</participantID>
       <userTransports><transport_id>scourwatch_tls</transport_id></userTransports>
       <useBuiltinTransports>false</useBuiltinTransports>
       {f"<builtin><initialPeersList>{peer_xml}</initialPeersList></builtin>" if peer_xml else ""}

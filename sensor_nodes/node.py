@@ -151,7 +151,9 @@ class SensorNode(ScourNode):
         (the producer waits for it: ``ScourNode.wait_until_consumers_ready``). Repeated, because
         the producer's flow reader may match this writer after the first saying."""
         if self.received[self.sub.topic_name]:
-            self._ready_timer.cancel()
+            self._release_held()
+            if self._held is None:
+                self._ready_timer.cancel()
         elif self._readers_matched():
             self.flow.report(self.received)
 
@@ -274,16 +276,25 @@ class SensorNode(ScourNode):
         the void while discovery catches up (the first life starts only when the sim saw them)."""
         if self._held is not None:
             self._held.append((pub, copy.deepcopy(msg)))  # on_block reuses its message object
-            waited = time.monotonic() - self._started
-            if not self._readers_matched() and waited < self.wait_for_subscribers_s:
-                return
-            if waited >= self.wait_for_subscribers_s:
-                self.get_logger().warning(f"publishing without every subscriber after {waited:.1f} s")
-            held, self._held = self._held, None
-            for p, m in held:
-                self.publish(p, m)
+            self._release_held()
             return
         self.publish(pub, msg)
+
+    def _release_held(self) -> None:
+        """Publish what is held once the readers have matched or the wait is over. Called on every
+        block and by a timer: when the last block of a short replay arrived while the readers were
+        still unmatched, nothing else would ever release it (the sensor read every block and
+        published none)."""
+        if not self._held:
+            return
+        waited = time.monotonic() - self._started
+        if not self._readers_matched() and waited < self.wait_for_subscribers_s:
+            return
+        if waited >= self.wait_for_subscribers_s and not self._readers_matched():
+            self.get_logger().warning(f"publishing without every subscriber after {waited:.1f} s")
+        held, self._held = self._held, None
+        for p, m in held:
+            self.publish(p, m)
 
     def _problem(self, text: str) -> None:
         if text not in self.problems:

@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from msgs_schema import contract
+from tests.needs import require
 from tests.test_graph import DATA, SCOURWATCH, domain, env, run, when_logged
 
 pytest.importorskip("rclpy", reason="ROS 2 (make install) is needed for graph tests")
@@ -153,9 +154,7 @@ def test_disk_full_stops_the_recording_cleanly_and_the_bag_stays_readable(tmp_pa
     /diagnostics and the run's stderr (exit 1), the graph still processes every pass, and what was
     written is a valid bag that rosbags reads to the end."""
     small = tmp_path / "small"
-    reason = _mount_tmpfs(small, "512k")
-    if reason:
-        pytest.skip(reason)
+    require(_mount_tmpfs(small, "512k"))
     try:
         params = tmp_path / "params.yaml"
         params.write_text(

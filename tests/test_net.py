@@ -15,11 +15,20 @@ import pytest
 
 from scourwatch.keys import KeyDir
 from scourwatch.tls_profile import tls_profile
+from tests.needs import require
 from tests.netlab import Lab, payload, socket_bytes, unavailable
 from tests.test_graph import DATA, SCOURWATCH, domain, when_logged
 
 pytestmark = pytest.mark.net
 REASON = unavailable()
+
+
+@pytest.fixture(autouse=True)
+def _lab_possible() -> None:
+    """Every test here needs the namespaces (under CI their absence fails: ``tests.needs``)."""
+    require(REASON)
+
+
 HOSTS = ["hub", "s1", "s2", "s3", "s4"]
 UDP_PROFILE = Path(__file__).parent.parent / "scour_ros" / "fastdds_udp.xml"
 
@@ -71,7 +80,6 @@ def assert_same_alert(alerts: list, reference: list) -> None:
         assert a["shifts_percent"][m] == pytest.approx(v, rel=1e-9, abs=1e-12)
 
 
-@pytest.mark.skipif(REASON is not None, reason=REASON or "")
 def test_lossy_delayed_links_give_the_single_host_alerts(tmp_path):
     reference = single_host(tmp_path / "single")
     assert [a["location"] for a in reference] == ["pier"]
@@ -87,7 +95,6 @@ def test_lossy_delayed_links_give_the_single_host_alerts(tmp_path):
     assert_same_alert(alerts, reference)
 
 
-@pytest.mark.skipif(REASON is not None, reason=REASON or "")
 def test_a_host_cut_off_mid_scenario_goes_offline_and_the_rest_still_locate(tmp_path):
     logs = tmp_path / "logs"
     with Lab(HOSTS, loss=0.05, delay_s=0.05, seed=2) as lab:
@@ -126,8 +133,12 @@ def _start_rogues(lab: Lab, tmp_path: Path, dom: str, plan_file: Path, rogue_dir
         time.sleep(0.1)
     plan = json.loads(plan_file.read_text())
     profile = tmp_path / "rogue_tls.xml"
-    peers = [(s["address"], s["port"]) for s in plan]
-    profile.write_text(tls_profile(rogue_dir, 21999, peers, interfaces=(lab.addr["rogue"],)))
+    peers = [(s["address"], s["port"], s["participant_id"]) for s in plan]  # it knows every peer's id
+    profile.write_text(
+        tls_profile(
+            rogue_dir, 21999, peers, interfaces=(lab.addr["rogue"],), domain_id=int(dom), participant_id=49
+        )
+    )
     procs = []
     for name, e in [
         ("udp", {**net_env(), "ROS_DOMAIN_ID": dom}),
@@ -142,7 +153,6 @@ def _start_rogues(lab: Lab, tmp_path: Path, dom: str, plan_file: Path, rogue_dir
     return procs
 
 
-@pytest.mark.skipif(REASON is not None, reason=REASON or "")
 def test_over_tls_the_hosts_give_the_single_host_alerts_and_a_rogue_host_gets_nothing_in(tmp_path):
     """Done-when 1 and 2. Every host of the lab has a certificate of the network's CA (with its
     address); the graph runs with --secure over TLS across the namespaces; on a sixth host, a

@@ -23,6 +23,7 @@ import pytest
 
 from scourwatch.keys import KeyDir, KeysError, verify_peer
 from scourwatch.tls_profile import tls_profile
+from tests.needs import require
 from tests.test_graph import SCOURWATCH, domain
 
 PEER = Path(__file__).with_name("tls_peer.py")
@@ -107,7 +108,14 @@ def test_verify_peer_refuses_another_ca_an_expired_certificate_and_a_forged_crl(
 def test_the_profile_names_the_host_files_and_refuses_a_directory_without_them(tmp_path):
     k = KeyDir(tmp_path / "net")
     k.init()
-    xml = tls_profile(k.issue("hub"), 7411, [("127.0.0.1", 7410)], interfaces=("127.0.0.1",))
+    xml = tls_profile(
+        k.issue("hub"),
+        7411,
+        [("127.0.0.1", 7410, 0)],
+        interfaces=("127.0.0.1",),
+        domain_id=3,
+        participant_id=1,
+    )
     import xml.etree.ElementTree as ET
 
     root = ET.fromstring(xml)
@@ -119,6 +127,9 @@ def test_the_profile_names_the_host_files_and_refuses_a_directory_without_them(t
         "VERIFY_FAIL_IF_NO_PEER_CERT",
     ]
     assert root.findtext(".//f:useBuiltinTransports", namespaces=ns) == "false"
+    # its id is fixed and its peer is reached at that peer's discovery port (7400 + 250·3 + 10 + 2·0)
+    assert root.findtext(".//f:participantID", namespaces=ns) == "1"
+    assert root.findtext(".//f:initialPeersList/f:locator/f:tcpv4/f:port", namespaces=ns) == "8160"
     with pytest.raises(FileNotFoundError, match=r"host\.key"):
         tls_profile(tmp_path, 7411)
     with pytest.raises(ValueError, match="1–65535"):
@@ -199,10 +210,12 @@ class Capture:
         return bytes(self.payload)
 
 
-def _participants(tmp_path: Path, specs: dict[str, tuple[str, str]], seconds: float) -> dict[str, dict]:
-    """Start each (role, profile xml) participant, the publisher (the listener) first, and return
-    their reports."""
-    procs, dom = {}, domain()
+def _participants(
+    tmp_path: Path, specs: dict[str, tuple[str, str]], seconds: float, dom: str | None = None
+) -> dict[str, dict]:
+    """Start each (role, profile xml) participant, the publisher (the listener) first, on domain
+    ``dom`` (the profiles' own, else a fresh one), and return their reports."""
+    procs, dom = {}, dom or domain()
     for name, (role, xml) in sorted(specs.items(), key=lambda kv: kv[1][0] != "pub"):
         profile = tmp_path / f"{name}.xml"
         profile.write_text(xml)
@@ -226,26 +239,27 @@ def _participants(tmp_path: Path, specs: dict[str, tuple[str, str]], seconds: fl
     return out
 
 
-@pytest.mark.skipif(os.geteuid() != 0, reason="the capture needs root (AF_PACKET)")
 def test_tls_link_carries_the_sensor_topic_encrypted_and_admits_only_the_ca_s_hosts(tmp_path):
     """A hub publishing S1's raw blocks over TLS; a CA-signed host receives them; a host with another
     CA's certificate and one with no certificate (plain TCP) receive nothing; the loopback capture
     of the link holds none of the samples' bytes nor the topic's name — while the same capture of a
     plain-TCP pair (the control) holds both."""
+    require(None if os.geteuid() == 0 else "the capture needs root (AF_PACKET)")
     good, other = KeyDir(tmp_path / "net"), KeyDir(tmp_path / "rogue")
     good.init()
     other.init("a rogue CA")
     hub_port, s1_port, rogue_port, plain_port, c_pub, c_sub = _free_ports(6)
-    lo = ("127.0.0.1",)
-    to_hub = [("127.0.0.1", hub_port)]
+    lo, dom = ("127.0.0.1",), domain()
+    to_hub = [("127.0.0.1", hub_port, 0)]
+    ids = {"domain_id": int(dom), "interfaces": lo}
     capture = Capture({hub_port, s1_port, rogue_port, plain_port})
     try:
         reports = _participants(tmp_path, {
-            "hub": ("pub", tls_profile(good.issue("hub"), hub_port, interfaces=lo)),
-            "s1": ("sub", tls_profile(good.issue("s1"), s1_port, to_hub, interfaces=lo)),
-            "rogue_ca": ("sub", tls_profile(other.issue("s9"), rogue_port, to_hub, interfaces=lo)),
+            "hub": ("pub", tls_profile(good.issue("hub"), hub_port, participant_id=0, **ids)),
+            "s1": ("sub", tls_profile(good.issue("s1"), s1_port, to_hub, participant_id=1, **ids)),
+            "rogue_ca": ("sub", tls_profile(other.issue("s9"), rogue_port, to_hub, participant_id=2, **ids)),
             "no_cert": ("sub", tls_profile_plain(plain_port, hub_port)),
-        }, seconds=15.0)  # fmt: skip
+        }, seconds=15.0, dom=dom)  # fmt: skip
     finally:
         wire = capture.close()
     assert reports["hub"]["published"] > 50
