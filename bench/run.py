@@ -1,4 +1,6 @@
-"""`make bench`: simulation speed, measured side by side in one run, written to bench/results.json.
+"""`make bench`: simulation speed, measured side by side in one run, written to docs/bench/results.json
+(committed, with the machine and the commit it ran at: the README's speed figures are generated
+from it, ``python -m scourwatch.docs``).
 
 * scourwatch: one full pass (100 m approach, crossing, 32 s free vibration) at Δt = 1 ms on the
   full-order 861-DOF model with VBI on, best of several runs after a warm-up (JIT compile).
@@ -27,6 +29,7 @@ from bridge_model.config import BridgeConfig, ScourState
 from bridge_model.names import SENSOR_NAMES
 from scour_sim_node.config import PassSpec, SimulationConfig
 from scour_sim_node.vbi import Pass, bridge_dynamics
+from scourwatch.provenance import code_version
 
 
 def machine() -> dict[str, Any]:
@@ -406,7 +409,7 @@ def bench_stream(duration_s: float = 300.0, vehicles_per_hour: float = 300.0) ->
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default="bench/results.json")
+    ap.add_argument("--out", default="docs/bench/results.json")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--opensees-steps", type=int, default=3000)
     ap.add_argument("--campaign-days", type=int, default=365, help="0: skip the campaign bench")
@@ -450,6 +453,8 @@ def main() -> int:
         "stream_graph_realtime_factor": stream_graph.get("realtime_factor"),
         "stream_graph_messages_lost": stream_graph.get("messages_lost"),
         "machine": machine(),
+        "commit": code_version(),
+        "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
     }
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(json.dumps(results, indent=2))

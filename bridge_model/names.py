@@ -12,4 +12,8 @@ SENSOR_NAMES: tuple[str, ...] = ("S1", "S2", "S3", "S4")
 """The network's sensors (SPEC §2): S1 LHS column, S2 pier head, S3 RHS column, S4 pier base."""
 
 LOCATIONS: tuple[str, ...] = ("none", *SUPPORTS, "several")
-"""What an alert can say: no scour, one support, or several (ScourAlert.location codes 0–4)."""
+"""Where scour is: nowhere, one support, or several (a study's truths; ScourAlert.location codes 0–4)."""
+
+ALERT_LOCATIONS: tuple[str, ...] = (*LOCATIONS, "undetermined")
+"""What an alert can say: ``LOCATIONS``, or scour whose support the data cannot tell
+(ScourAlert.location codes 0–5)."""

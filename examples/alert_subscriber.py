@@ -23,7 +23,14 @@ from scour_msgs.msg import ScourAlert
 from msgs_schema.signing import check, load_trusted
 from scourwatch.secure import trusted_signers_file
 
-LOCATIONS = {0: "none", 1: "LHS abutment", 2: "pier", 3: "RHS abutment", 4: "several supports"}
+LOCATIONS = {
+    0: "none",
+    1: "LHS abutment",
+    2: "pier",
+    3: "RHS abutment",
+    4: "several supports",
+    5: "undetermined",
+}
 ALERTS_QOS = QoSProfile(
     depth=100, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
 )
@@ -46,9 +53,18 @@ def main() -> None:
         if not verdict.trusted:
             print(f"pass {msg.pass_id}: UNTRUSTED alert ignored ({verdict.reason})", flush=True)
             return
+        if msg.location == ScourAlert.LOCATION_UNDETERMINED:  # scour, but no support named
+            between = " or ".join(msg.candidates)
+            print(f"pass {msg.pass_id}: scour, location undetermined between {between}", flush=True)
+            return
         depths = ", ".join(f"{s} {d:.2f} m" for s, d in zip(msg.supports, msg.depths_m, strict=True))
         where = LOCATIONS[msg.location]
-        print(f"pass {msg.pass_id}: scour at {where} ({depths}), confidence {msg.confidence:.2f}", flush=True)
+        rival = "+".join(msg.runner_up) or "none"
+        print(
+            f"pass {msg.pass_id}: scour at {where} ({depths}), confidence {msg.confidence:.2f},"
+            f" runner-up {rival} at log10 odds {msg.runner_up_log10_odds:.1f}",
+            flush=True,
+        )
 
     node.create_subscription(ScourAlert, "/scour/alerts", on_alert, ALERTS_QOS)
     try:

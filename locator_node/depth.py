@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from itertools import product
 
@@ -38,6 +38,8 @@ class Inversion:
     depths_m: dict[str, float]
     """Per support: continuous depth estimate (0 where not scoured)."""
     sigma_m: dict[str, float]
+    """Per support: the depth's σ — the fit's (``sigma_fit_m``) and the soil conventions' spread
+    (``sigma_convention_m``) together."""
     grid_depths_m: dict[str, float]
     """Where the refinement of the chosen supports started (0 where not scoured)."""
     chi2: float
@@ -48,10 +50,41 @@ class Inversion:
     """Per mode: (observed − predicted) / σ at the refined state."""
     confidence: float
     """Posterior probability of the chosen set of supports against the best other set (equal priors)."""
+    sigma_convention_m: dict[str, float] = field(default_factory=dict)
+    """Per support: the spread of the depth between the soil conventions (0 with one model)."""
+    set_scores: dict[tuple[str, ...], float] = field(default_factory=dict)
+    """Every non-empty support set's best score (refined fit χ² + penalty), over the models."""
 
     @property
     def supports(self) -> list[str]:
         return [s for s in SUPPORTS if self.grid_depths_m[s] > 0]
+
+    @property
+    def sigma_fit_m(self) -> dict[str, float]:
+        """Per support: the fit's own σ (Gauss–Newton covariance, likelihood-weighted over the
+        conventions), without their spread."""
+        return {
+            s: math.sqrt(max(v**2 - self.sigma_convention_m.get(s, 0.0) ** 2, 0.0))
+            for s, v in self.sigma_m.items()
+        }
+
+    @property
+    def runner_up(self) -> tuple[str, ...]:
+        """The claim's rival: the best-scoring set that leaves one of the named supports unscoured
+        (a superset names no wrong support, so it is no rival); () when there is none."""
+        named = set(self.supports)
+        rivals = {t: v for t, v in self.set_scores.items() if not named <= set(t)}
+        return min(rivals, key=lambda t: rivals[t]) if rivals else ()
+
+    @property
+    def log10_odds(self) -> float:
+        """log10 of the likelihood ratio of the named set against its rival (the penalty counting
+        as a prior): how many times better the data fit the claim than the best alternative in
+        which a named support is not scoured. inf without a rival."""
+        rival = self.runner_up
+        if not rival:
+            return math.inf
+        return (self.set_scores[rival] - self.chi2) / (2.0 * math.log(10.0))
 
 
 class ShiftModel:
@@ -123,25 +156,28 @@ def invert(
     candidates = [models] if isinstance(models, ShiftModel) else list(models)
     results = [_invert_one(m, obs, model_error, penalty) for m in candidates]
     best = min(results, key=lambda r: r.chi2)
+    scores: dict[tuple[str, ...], float] = {}
+    for r in results:  # each set at its best over the models: the rival is judged as kindly
+        for t, v in r.set_scores.items():
+            scores[t] = min(v, scores.get(t, math.inf))
+    best = replace(best, set_scores=scores)
     agree = [r for r in results if r.supports == best.supports]
     if len(agree) < 2:
         return best
     fit = np.array([r.chi2_fit for r in agree])
     w = np.exp(-0.5 * (fit - fit.min()))
     w /= w.sum()
-    depths, sigma = dict(best.depths_m), dict(best.sigma_m)
+    depths, sigma, spread = dict(best.depths_m), dict(best.sigma_m), {}
     for s in best.supports:
         d = np.array([r.depths_m[s] for r in agree])
         sg = np.array([r.sigma_m[s] for r in agree])
         mean = float(w @ d)
         depths[s] = mean
-        sigma[s] = float(math.sqrt(w @ (sg**2 + (d - mean) ** 2)))
-    return replace(best, depths_m=depths, sigma_m=sigma)
+        spread[s] = float(math.sqrt(w @ (d - mean) ** 2))
+        sigma[s] = float(math.sqrt(w @ sg**2 + spread[s] ** 2))
+    return replace(best, depths_m=depths, sigma_m=sigma, sigma_convention_m=spread)
 
 
-REFINED_SETS = 3
-"""Support sets refined per inversion (the best by their starting χ²): a continuous depth is far
-from the grid, so starting χ² only ranks; the refined fit decides."""
 MIN_START_M = 0.25
 
 
@@ -156,26 +192,23 @@ def _start(model: ShiftModel, support: str, obs: dict[str, Observation]) -> floa
 def _invert_one(
     model: ShiftModel, obs: dict[str, Observation], model_error: float, penalty: float
 ) -> Inversion:
-    """Every non-empty set of supports starts where each member's own curve puts it; the best
-    few by starting χ² are refined over continuous depths and ranked by fit χ² + penalty."""
+    """Every non-empty set of supports starts where each member's own curve puts it and is refined
+    over continuous depths; sets are ranked by fit χ² + penalty. Every set is refined, not only the
+    best few by starting χ²: the claim is weighed against its best rival (``Inversion.log10_odds``),
+    and an unrefined rival's starting χ² (far from its continuous optimum) would flatter the claim."""
     start = {s: _start(model, s, obs) for s in SUPPORTS}
     sets = [c for c in product((False, True), repeat=len(SUPPORTS)) if any(c)]
-    starts = []
+    refined = []
     for chosen in sets:
         combo = tuple(start[s] if on else 0.0 for s, on in zip(SUPPORTS, chosen, strict=True))
-        chi2 = _chi2(model, combo, obs, model_error)  # type: ignore[arg-type]
-        starts.append((chi2 + penalty * sum(chosen), combo))
-    starts.sort()
-    refined = []
-    for _, combo in starts[:REFINED_SETS]:
         depths, sigma, residual_z = _refine(model, combo, obs, model_error)
         fit = float(sum(z * z for z in residual_z.values()))
-        refined.append((fit + penalty * sum(d > 0 for d in combo), fit, combo, depths, sigma, residual_z))
+        refined.append((fit + penalty * sum(chosen), fit, combo, depths, sigma, residual_z))
     refined.sort(key=lambda r: r[0])
     score, fit, combo, depths, sigma, residual_z = refined[0]
-    others = [r[0] for r in refined[1:]] + [c for c, _ in starts[REFINED_SETS:]]
-    other = min(others, default=math.inf)
+    other = min((r[0] for r in refined[1:]), default=math.inf)
     confidence = 1.0 / (1.0 + math.exp(-min(0.5 * (other - score), 700.0)))
+    set_scores = {tuple(s for s, d in zip(SUPPORTS, r[2], strict=True) if d > 0): r[0] for r in refined}
     return Inversion(
         depths_m=dict(zip(SUPPORTS, depths, strict=True)),
         sigma_m=dict(zip(SUPPORTS, sigma, strict=True)),
@@ -184,6 +217,7 @@ def _invert_one(
         chi2_fit=fit,
         residual_z=residual_z,
         confidence=confidence,
+        set_scores=set_scores,
     )
 
 

@@ -27,7 +27,7 @@ from locator_node.compensate import Compensation, Conditions
 from locator_node.depth import LOCAL_MODE, Observation, ShiftModel, invert
 from locator_node.identify import ModalEstimate, fft_peak, free_decay_mode
 from locator_node.update import ModelUpdate, fit_factors
-from msgs_schema.records import location_of
+from msgs_schema.records import location_of, odds_text, set_title
 
 
 @dataclass(frozen=True)
@@ -116,6 +116,24 @@ class LocatorConfig:
     """Fit the design model to the healthy baseline (``locator_node.update``) and invert through
     the updated model; False: invert through the design model as it is."""
 
+    location_log10_odds: float = 1.0
+    """A support set is named only when the data favour it over its best rival (the best set in
+    which a named support is not scoured) by at least 10^this to one; otherwise the alert says
+    "location undetermined between" the two. Chosen on the study's tuning seed 5101 (1000 passes,
+    677 alerts; docs/seeds.json): the smallest whole power of ten whose share of alerts naming an
+    unscoured support has its 95 % upper bound below 1 % — 0 (no rule): 3/677, bound 1.29 %; 1:
+    0/677, bound 0.54 %, with 0.5 m still located 88 % (2: 82 %). Reported on a fresh seed in
+    docs/study/report.md."""
+
+    depth_sigma_scale: float = 0.2
+    """The depth's reported σ is the fit's own σ (Gauss–Newton covariance with every shift's σ and
+    the model error) times this, combined with the soil conventions' spread (which healthy data
+    cannot shrink, so it is never scaled). Unscaled, ± σ covered the truth for 97.7 % of 878 located
+    depths on the tuning seed 5101: the 3 % model-error allowance that keeps the χ² test honest is
+    no random error of one pass (the updated model is closer than that), and it widened σ about
+    five-fold. 0.2 gives that seed 68.9 % (0.19 would give 68 %); the fresh seed's coverage is in
+    docs/study/report.md."""
+
     def __post_init__(self) -> None:
         if self.baseline_passes < 2:
             raise ValueError(f"baseline_passes = {self.baseline_passes}: must be ≥ 2 (a scatter needs two)")
@@ -127,6 +145,10 @@ class LocatorConfig:
             raise ValueError(f"alarm_modes = {self.alarm_modes}: choose among {', '.join(DECISION_MODES)}")
         if self.method not in ("pencil", "fft"):
             raise ValueError(f"method = {self.method!r}: choose pencil or fft")
+        if not 0.0 <= self.location_log10_odds <= 50.0:
+            raise ValueError(f"location_log10_odds = {self.location_log10_odds}: must be in [0, 50]")
+        if not 0.0 < self.depth_sigma_scale <= 10.0:
+            raise ValueError(f"depth_sigma_scale = {self.depth_sigma_scale}: must be in (0, 10]")
 
 
 @dataclass
@@ -143,6 +165,8 @@ class WindowResult:
     sensors_used: list[str] = field(default_factory=list)
     depths_m: dict[str, float] = field(default_factory=dict)
     depth_sigma_m: dict[str, float] = field(default_factory=dict)
+    depth_sigma_parts_m: dict[str, tuple[float, float]] = field(default_factory=dict)
+    """Per support: (the fit's own σ, the soil conventions' spread) before ``depth_sigma_scale``."""
     z_scores: dict[str, float] = field(default_factory=dict)
     threshold_z: float = math.nan
     alarm: bool = False
@@ -156,10 +180,24 @@ class WindowResult:
     set_aside: str = ""
     """A local mode left out of the location because no scour state explains it with the others
     (mode@sensor and its shift), '' if none."""
+    runner_up: list[str] = field(default_factory=list)
+    """The named set's rival: the best set in which a named support is not scoured."""
+    log10_odds: float = math.nan
+    """log10 of the odds of the named set (or the best candidate) against ``runner_up``."""
+    candidates: list[list[str]] = field(default_factory=list)
+    """An alarm whose location is undetermined: the support sets it is between (best first);
+    ``supports`` then stays empty, so no support is named."""
+    undetermined: str = ""
+    """Why the location of an alarm is undetermined ('' when located or no alarm)."""
 
     @property
     def location(self) -> str:
-        return location_of(self.supports)
+        return location_of(self.supports, self.candidates)
+
+    @property
+    def alerting(self) -> bool:
+        """An alert comes of this window: scour located, or scour with its location undetermined."""
+        return bool(self.supports or self.candidates)
 
 
 class Locator:
@@ -489,20 +527,38 @@ class Locator:
             result.set_aside = named(suspect)
             inv, observed = retry, rest
             result.fit_chi2, result.fit_dof = retry.chi2_fit, retry_dof
+        m1 = f"M1 {result.shifts_percent['M1']:+.2f} %" if "M1" in result.shifts_percent else "M1"
+        result.runner_up, result.log10_odds = list(inv.runner_up), inv.log10_odds
         blind = [s for s in SUPPORTS if LOCAL_MODE[s] not in observed]
         if len(blind) > 1 and set(inv.supports) & set(blind):
             # A support whose own local mode was not seen is named only by elimination (every
             # other support seen): M1 alone cannot tell 3 m at an abutment from 1 m at the pier.
-            m1 = f"M1 {result.shifts_percent['M1']:+.2f} %" if "M1" in result.shifts_percent else "M1"
             unseen = ", ".join(
                 f"{LOCAL_MODE[s]} {'set aside' if LOCAL_MODE[s] in obs else 'not identified'}" for s in blind
             )
-            result.undecided = (
+            result.candidates = [[s] for s in blind]
+            result.undetermined = (
                 f"scour alarm ({m1}) but location undetermined: {unseen}, so"
                 f" {' or '.join(SUPPORT_TITLES[s] for s in blind)} cannot be told apart"
             )
             return
+        if inv.log10_odds < self.config.location_log10_odds:
+            # The data favour the best set, but not enough over a set that leaves one of its
+            # supports unscoured: naming it would send an inspector to the wrong support too often
+            # (early pier scour moves M1 long before M6, and a small abutment scour explains it
+            # nearly as well).
+            result.candidates = [inv.supports, list(inv.runner_up)]
+            result.undetermined = (
+                f"scour alarm ({m1}) but location undetermined between {set_title(inv.supports)} and"
+                f" {set_title(inv.runner_up)}: odds {odds_text(inv.log10_odds)} to 1, fewer than"
+                f" {odds_text(self.config.location_log10_odds)} to 1"
+            )
+            return
         result.supports = inv.supports
         result.depths_m = {s: inv.depths_m[s] for s in inv.supports}
-        result.depth_sigma_m = {s: inv.sigma_m[s] for s in inv.supports}
+        fit, spread = inv.sigma_fit_m, inv.sigma_convention_m
+        result.depth_sigma_m = {
+            s: math.hypot(self.config.depth_sigma_scale * fit[s], spread.get(s, 0.0)) for s in inv.supports
+        }
+        result.depth_sigma_parts_m = {s: (fit[s], spread.get(s, 0.0)) for s in inv.supports}
         result.confidence = inv.confidence

@@ -126,6 +126,7 @@ class LocatorNode(ScourNode):
                 false_alarm_rate=v["false_alarm_rate"],
                 persist=v["persist"],
                 method=v["method"],
+                location_log10_odds=v["location_log10_odds"],
             ),
             baseline,
             compensation=compensation,
@@ -578,7 +579,7 @@ class LocatorNode(ScourNode):
         self.publish(self.modes_pub, msg)
         if result.learning and not self.locator.learning():
             self._report_learnt()
-        if result.supports:
+        if result.alerting:
             alert = Alert(
                 pass_id=pass_id,
                 supports=list(result.supports),
@@ -591,6 +592,10 @@ class LocatorNode(ScourNode):
                 window_start_s=t_start,
                 window_end_s=t_end,
                 windows_per_hour={m: round(r, 1) for m, r in self.stream_rates().items()},
+                runner_up=list(result.runner_up),
+                runner_up_log10_odds=result.log10_odds,
+                candidates=[list(c) for c in result.candidates],
+                undetermined=result.undetermined,
             )
             out = alert.to_msg(self._ScourAlert, seconds_to_stamp(t_end))
             if self.alert_key is not None:

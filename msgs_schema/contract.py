@@ -11,7 +11,7 @@ import importlib
 from dataclasses import dataclass
 from typing import Any
 
-from bridge_model.names import LOCATIONS as LOCATION_NAMES
+from bridge_model.names import ALERT_LOCATIONS as LOCATION_NAMES
 from bridge_model.names import SENSOR_NAMES
 
 SENSORS: tuple[str, ...] = SENSOR_NAMES
@@ -169,7 +169,12 @@ MODES = Topic(
 late still hears every window (CI: a run that waited out its timeout for a pass whose estimates
 went out before its monitor had matched)."""
 ALERTS = Topic(
-    "/scour/alerts", "scour_msgs/msg/ScourAlert", LATCHED, "locator → users", rate="one per alarming pass"
+    "/scour/alerts",
+    "scour_msgs/msg/ScourAlert",
+    LATCHED,
+    "locator → users: the supports named (at odds ≥ 10:1 against the runner-up), or scour with its"
+    " location undetermined between candidates",
+    rate="one per alarming pass",
 )
 IDENTITY = Topic(
     "/scour/identity",

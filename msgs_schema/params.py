@@ -123,6 +123,12 @@ NODES: dict[str, dict[str, Param]] = {
             0.001, "target probability that a healthy pass alarms; sets the threshold", 1e-12, 0.499
         ),
         "persist": Param(1, "consecutive alarming passes before an alert", 1, 100),
+        "location_log10_odds": Param(
+            1.0,
+            "name a support set only at 10^this to 1 against its runner-up (else: location undetermined)",
+            0.0,
+            50.0,
+        ),
         "baseline_file": Param("", "load the baseline from here if it exists"),
         "save_baseline_file": Param("", "save the baseline here once learnt"),
         "departure_grace_s": Param(2.0, "wait this long for the other sensors' departures, s", 0.0, 60.0),

@@ -11,9 +11,9 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from bridge_model.names import LOCATIONS, SUPPORT_TITLES
+from bridge_model.names import ALERT_LOCATIONS, SUPPORT_TITLES
 
-LOCATION_CODE: dict[str, int] = {name: code for code, name in enumerate(LOCATIONS)}
+LOCATION_CODE: dict[str, int] = {name: code for code, name in enumerate(ALERT_LOCATIONS)}
 """Alert location name → ScourAlert.location code (the constants LOCATION_* of the message)."""
 
 ALERT_JSON_KEYS: tuple[str, ...] = (
@@ -25,16 +25,35 @@ ALERT_JSON_KEYS: tuple[str, ...] = (
     "shifts_percent",
     "sensors_used",
     "confidence",
+    "runner_up",
+    "runner_up_log10_odds",
+    "candidates",
+    "undetermined",
     "stamp",
 )
 """The keys of one alert in ``scourwatch run --alerts-json`` (README)."""
 
 
-def location_of(supports: list[str]) -> str:
-    """'none', the one support, or 'several'."""
+def location_of(supports: list[str], candidates: list[list[str]] | None = None) -> str:
+    """'none', the one support, 'several', or 'undetermined' (candidates, none of them named)."""
     if not supports:
-        return "none"
+        return "undetermined" if candidates else "none"
     return supports[0] if len(supports) == 1 else "several"
+
+
+def set_name(supports: list[str] | tuple[str, ...]) -> str:
+    """A support set as one string: "pier", "lhs+pier" (ScourAlert.candidates, runner-ups)."""
+    return "+".join(supports)
+
+
+def set_title(supports: list[str] | tuple[str, ...]) -> str:
+    """A support set as a person reads it: "LHS abutment + pier"."""
+    return " + ".join(SUPPORT_TITLES.get(s, s) for s in supports) or "no support"
+
+
+def odds_text(log10_odds: float) -> str:
+    """Odds to one, as read: "∞", "3.2e+04"."""
+    return "∞" if math.isinf(log10_odds) else f"{10.0 ** min(log10_odds, 300.0):.3g}"
 
 
 @dataclass(frozen=True)
@@ -58,10 +77,18 @@ class Alert:
     window_end_s: float = math.nan
     windows_per_hour: dict[str, float] = field(default_factory=dict)
     """A traffic stream's usable windows per hour so far, per mode (empty for passes)."""
+    runner_up: list[str] = field(default_factory=list)
+    """The best support set in which a named support is not scoured ([]: none)."""
+    runner_up_log10_odds: float = math.inf
+    """log10 of the odds of ``supports`` (or the best candidate) against ``runner_up``."""
+    candidates: list[list[str]] = field(default_factory=list)
+    """Location undetermined: the support sets the alert is between, best first (``supports`` empty)."""
+    undetermined: str = ""
+    """Why the location is undetermined ('' when located)."""
 
     @property
     def location(self) -> str:
-        return location_of(self.supports)
+        return location_of(self.supports, self.candidates)
 
     def to_json(self) -> dict[str, Any]:
         out = {
@@ -73,6 +100,12 @@ class Alert:
             "shifts_percent": dict(self.shifts_percent),
             "sensors_used": list(self.sensors_used),
             "confidence": self.confidence,
+            "runner_up": list(self.runner_up),
+            "runner_up_log10_odds": None
+            if math.isinf(self.runner_up_log10_odds)
+            else self.runner_up_log10_odds,
+            "candidates": [list(c) for c in self.candidates],
+            "undetermined": self.undetermined,
             "stamp": self.stamp,
         }
         assert tuple(out) == ALERT_JSON_KEYS
@@ -92,6 +125,12 @@ class Alert:
             confidence=float(d.get("confidence", 0.0)),
             stamp=float(d.get("stamp", 0.0)),
             windows_per_hour={str(k): float(v) for k, v in (d.get("windows_per_hour") or {}).items()},
+            runner_up=list(d.get("runner_up") or []),
+            runner_up_log10_odds=(
+                math.inf if d.get("runner_up_log10_odds") is None else float(d["runner_up_log10_odds"])
+            ),
+            candidates=[list(c) for c in d.get("candidates") or []],
+            undetermined=str(d.get("undetermined", "")),
         )
 
     def text(self) -> str:
@@ -104,9 +143,17 @@ class Alert:
             if s in self.depths_m
         )
         unit = "window" if self.windows_per_hour else "pass"
+        if self.location == "undetermined":
+            between = " or ".join(set_title(c) for c in self.candidates)
+            return f"ALERT {unit} {self.pass_id}: scour, location undetermined between {between} — {shifts}"
+        rival = (
+            f"; runner-up {set_title(self.runner_up)} at odds {odds_text(self.runner_up_log10_odds)} to 1"
+            if self.runner_up
+            else ""
+        )
         return (
             f"ALERT {unit} {self.pass_id}: scour at {where.get(self.location, self.location)} "
-            f"({depths or ', '.join(self.supports)}) — {shifts}; confidence {self.confidence:.2f}"
+            f"({depths or ', '.join(self.supports)}) — {shifts}; confidence {self.confidence:.2f}{rival}"
         )
 
     def to_msg(self, msg_type: Any, stamp: Any) -> Any:
@@ -125,6 +172,10 @@ class Alert:
         msg.window_start_s, msg.window_end_s = float(self.window_start_s), float(self.window_end_s)
         msg.window_modes = list(self.windows_per_hour)
         msg.windows_per_hour = [float(v) for v in self.windows_per_hour.values()]
+        msg.runner_up = list(self.runner_up)
+        msg.runner_up_log10_odds = float(self.runner_up_log10_odds)
+        msg.candidates = [set_name(c) for c in self.candidates]
+        msg.undetermined = self.undetermined
         return msg
 
     @classmethod
@@ -148,6 +199,10 @@ class Alert:
                     getattr(msg, "window_modes", []), getattr(msg, "windows_per_hour", []), strict=False
                 )
             },
+            runner_up=list(getattr(msg, "runner_up", [])),
+            runner_up_log10_odds=float(getattr(msg, "runner_up_log10_odds", math.inf)),
+            candidates=[[s for s in str(c).split("+") if s] for c in getattr(msg, "candidates", [])],
+            undetermined=str(getattr(msg, "undetermined", "")),
         )
 
 

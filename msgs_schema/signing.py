@@ -23,8 +23,9 @@ from cryptography.exceptions import InvalidSignature
 from cryptography.hazmat.primitives import serialization
 from cryptography.hazmat.primitives.asymmetric.ed25519 import Ed25519PrivateKey, Ed25519PublicKey
 
-DOMAIN_TAG = b"scourwatch/ScourAlert/v1\x00"
-"""Prefixed to what is signed, so a signature over anything else never verifies as an alert."""
+DOMAIN_TAG = b"scourwatch/ScourAlert/v2\x00"
+"""Prefixed to what is signed, so a signature over anything else never verifies as an alert (v2:
+the runner-up, its odds and the candidates of an undetermined location joined the layout)."""
 
 
 def pack_str(s: str) -> bytes:
@@ -57,6 +58,10 @@ def signed_bytes(msg: Any, signer: str) -> bytes:
         _floats(msg.shifts_percent),
         _strs(msg.sensors_used),
         _floats([msg.confidence]),
+        _strs(getattr(msg, "runner_up", [])),
+        _floats([getattr(msg, "runner_up_log10_odds", 0.0)]),
+        _strs(getattr(msg, "candidates", [])),
+        pack_str(str(getattr(msg, "undetermined", ""))),
         _floats(msg.depths_m),
         _floats(msg.depth_sigma_m),
         _floats([msg.window_start_s, msg.window_end_s]),

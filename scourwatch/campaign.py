@@ -461,8 +461,9 @@ def _decide(
                 "alarm": r.alarm,
                 "alarm_persisted": alarm_run >= config.persist,
                 "supports": r.supports,
+                "candidates": r.candidates,
                 "depths_m": r.depths_m,
-                "undecided": r.undecided,
+                "undecided": r.undecided or r.undetermined,
                 "threshold_z": r.threshold_z,
             }
         )
@@ -598,11 +599,45 @@ def _tick(say: Callable[[str], None], what: str, k: int, n: int, t0: float) -> N
 
 
 def alerts_of(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Every alert: a support set named, or scour with its location undetermined (candidates)."""
     return [
-        {"day": round(r["t"], 4), "supports": r["supports"], "depths_m": r["depths_m"]}
+        {
+            "day": round(r["t"], 4),
+            "supports": r["supports"],
+            "candidates": r.get("candidates", []),
+            "depths_m": r["depths_m"],
+        }
         for r in rows
-        if r.get("supports")
+        if r.get("supports") or r.get("candidates")
     ]
+
+
+def first_alert(alerts: list[dict[str, Any]], support: str, start_day: float) -> dict[str, Any] | None:
+    """How the event was first told, judged on its first alert after the scour began: the day the
+    first alert named the scoured support, unless an alert before it named a support that was not
+    scoured (then the event is told wrongly, whatever came later). Undetermined alerts name none."""
+    after = [a for a in alerts if a["day"] >= start_day]
+    wrong = [a for a in after if set(a["supports"]) - {support}]
+    named = [a for a in after if support in a["supports"] and not set(a["supports"]) - {support}]
+    if not after:
+        return None
+    first_named = named[0] if named else None
+    first_wrong = wrong[0] if wrong else None
+    told_wrongly = first_wrong is not None and (
+        first_named is None or first_wrong["day"] < first_named["day"]
+    )
+    return {
+        "first_alert_day": after[0]["day"],
+        "first_alert": after[0],
+        "named": first_named,
+        "told_wrongly": told_wrongly,
+        "first_wrong": first_wrong,
+        "alerts_after_start": len(after),
+        "alerts_naming_unscoured": len(wrong),
+        "undetermined_before_named": sum(
+            1 for a in after if not a["supports"] and (first_named is None or a["day"] < first_named["day"])
+        ),
+    }
 
 
 def results_json(run: dict[str, Any]) -> dict[str, Any]:
@@ -616,23 +651,24 @@ def results_json(run: dict[str, Any]) -> dict[str, Any]:
         delay: dict[str, float | None] = {"0.5m": None, "1m": None}
         depth_at_first = None
         first = None
+        told = first_alert(alerts, ev.support, ev.start_day) if ev is not None else None
+        if ev is not None and told is not None and told["named"] is not None and not told["told_wrongly"]:
+            first = told["named"]
+            depth_at_first = {
+                "day": first["day"],
+                "alerted_m": first["depths_m"].get(ev.support),
+                "true_m": round(ev.depth_at(first["day"]), 4),
+                "wrong_support_alerts_before": sum(
+                    1 for a in alerts if ev.start_day <= a["day"] < first["day"] and a["supports"]
+                ),
+            }
         if ev is not None:
-            named = [a for a in alerts if a["day"] >= ev.start_day and ev.support in a["supports"]]
-            if named:
-                first = named[0]
-                depth_at_first = {
-                    "day": first["day"],
-                    "alerted_m": first["depths_m"].get(ev.support),
-                    "true_m": round(ev.depth_at(first["day"]), 4),
-                    "wrong_support_alerts_before": sum(
-                        1 for a in alerts if ev.start_day <= a["day"] < first["day"]
-                    ),
-                }
             for label, d in (("0.5m", 0.5), ("1m", 1.0)):
-                # how long after the scour reached d the owner knew (0: already alerted by then)
+                # how long after the scour reached d the owner knew: signed (negative: an alert
+                # naming the support came before the scour was that deep)
                 reach = ev.day_reaches(d)
                 if reach is not None and first is not None:
-                    delay[label] = round(max(0.0, first["day"] - reach), 4)
+                    delay[label] = round(first["day"] - reach, 4)
         suspended = sum(1 for r in rows if "suspended" in r.get("undecided", ""))
         alarms = [r["t"] for r in rows if r.get("alarm_persisted")]
         false_alarm_windows = [t for t in alarms if t < start]
@@ -651,7 +687,7 @@ def results_json(run: dict[str, Any]) -> dict[str, Any]:
             unsuspended = after_reach[0] if after_reach else None
         from_thaw = None
         if first is not None and unsuspended is not None and reach is not None and unsuspended > reach + 0.5:
-            from_thaw = round(max(0.0, first["day"] - unsuspended), 4)
+            from_thaw = round(first["day"] - unsuspended, 4)
         per_model[model] = {
             "located": model == config.compensation,
             "first_unsuspended_window_after_0_5m": unsuspended,
@@ -664,6 +700,7 @@ def results_json(run: dict[str, Any]) -> dict[str, Any]:
             "alerts": alerts,
             "detection_delay_days": delay,
             "depth_at_first_alert": depth_at_first,
+            "told": told,
             "windows_suspended": suspended,
             "windows_decided": sum(
                 1 for r in rows if not r.get("learning") and not r.get("error") and r.get("z")
@@ -721,6 +758,7 @@ def results_json(run: dict[str, Any]) -> dict[str, Any]:
         "detection_delay_from_thaw_days": default["detection_delay_from_thaw_days"],
         "first_unsuspended_window_after_0_5m": default["first_unsuspended_window_after_0_5m"],
         "depth_at_first_alert": default["depth_at_first_alert"],
+        "told": default["told"],
         "frequency_range_percent": freq_range,
         "identified_range_percent": ident_range,
         "models": per_model,

@@ -430,8 +430,11 @@ def cmd_study(args: argparse.Namespace) -> int:
         false_alarm_rate=args.false_alarm_rate,
         truth=args.truth,
         bridges=args.bridges,
-        seed_history=tuple(args.seed_history),
     )
+    if args.location_odds is not None:
+        if not 0.0 <= args.location_odds <= 50.0:
+            raise UsageError(f"study: --location-odds {args.location_odds:g}: must be in [0, 50]")
+        config = dataclasses.replace(config, location_log10_odds=args.location_odds)
     if args.bridges < 1:
         raise UsageError("study: --bridges must be ≥ 1")
     densities = list(args.noise_density or [])
@@ -448,6 +451,7 @@ def cmd_study(args: argparse.Namespace) -> int:
     except ValueError as exc:
         raise UsageError(f"study: {exc}") from None
     out = Path(args.out)
+    config = dataclasses.replace(config, seeds_line=_ledger(args, [config.seed], "scourwatch study"))
     t0 = time.perf_counter()
     if args.scheduler:
         runner, name = dask_runner(args.scheduler), f"Dask scheduler {args.scheduler}"
@@ -458,16 +462,23 @@ def cmd_study(args: argparse.Namespace) -> int:
         )
     if len(densities) > 1:
         return _study_sweep(args, config, densities, runner, name, out, t0)
-    try:
-        results = run_study(config, runner, progress=not args.quiet)
-    except RuntimeError as exc:
-        print(f"scourwatch study: {exc}", file=sys.stderr)
-        return EXIT_USAGE
+    if args.decide:
+        results = _saved_passes(Path(args.decide), config)
+    else:
+        try:
+            results = run_study(config, runner, progress=not args.quiet)
+        except RuntimeError as exc:
+            print(f"scourwatch study: {exc}", file=sys.stderr)
+            return EXIT_USAGE
     out.mkdir(parents=True, exist_ok=True)
-    save_results(results, out / "passes.json")
+    if not args.decide or Path(args.decide).resolve() != (out / "passes.json").resolve():
+        save_results(results, out / "passes.json")
     outcomes = decide(results, config, workers=args.workers)
     wall = time.perf_counter() - t0
-    payload = write_report(out, config, results, outcomes, wall, name, with_fig13=not args.no_fig13)
+    payload = write_report(
+        out, config, results, outcomes, wall, name, with_fig13=not args.no_fig13,
+        other_tables=_other_tables(args.compare_with),
+    )  # fmt: skip
     s = payload["summary"]
     rates = ", ".join(f"{d} m {100 * v['rate']:.1f} %" for d, v in s["located_per_depth"].items())
     print(
@@ -476,6 +487,48 @@ def cmd_study(args: argparse.Namespace) -> int:
     )
     print(f"wrote {out / 'report.md'}")
     return 0
+
+
+def _ledger(args: argparse.Namespace, seeds: list[int], tool: str) -> str:
+    """The report's seed sentence from the ledger as it stood, then this run added to it."""
+    import shlex
+
+    from scourwatch import provenance
+
+    line = provenance.freshness(seeds)
+    provenance.record(seeds, args.seed_role, f"{tool} {shlex.join(sys.argv[2:])}".strip())
+    return line
+
+
+def _other_tables(dirs: list[str]) -> dict[int, dict[str, dict[str, float]]]:
+    """``--compare-with``: each study directory's seed and its identification scatter table."""
+    out = {}
+    for d in dirs:
+        path = Path(d) / "results.json"
+        try:
+            res = json.loads(path.read_text())
+            out[int(res["config"]["seed"])] = res["scatter_percent"]
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            raise UsageError(f"study: --compare-with {d}: not a study's output ({exc!r})") from None
+    return out
+
+
+def _saved_passes(path: Path, config: Any) -> list[Any]:
+    """A saved study's passes (``--decide``), checked against the flags: the same seed's jobs."""
+    from scourwatch.study import draw_jobs, load_results
+
+    try:
+        results = load_results(path)
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise UsageError(f"study: --decide {path}: not a study's passes.json ({exc!r})") from None
+    want = [(j.index, j.role, j.seed, tuple(j.depths_m)) for j in draw_jobs(config)]
+    got = [(r.job.index, r.job.role, r.job.seed, tuple(r.job.depths_m)) for r in results]
+    if want != got:
+        raise UsageError(
+            f"study: --decide {path}: its passes are not this study's (other --seed, --passes, --bridges"
+            " or --truth than the run that saved them)"
+        )
+    return results
 
 
 def _study_sweep(
@@ -641,12 +694,11 @@ def _add_study(sub: Any) -> None:
     )
     p.add_argument("--bridges", type=int, default=10, help="bridges drawn with --truth random (default 10)")
     p.add_argument(
-        "--seed-history",
-        type=int,
-        nargs="*",
-        default=[],
-        metavar="SEED",
-        help="seeds this report was generated on before, listed in its header (the study protocol)",
+        "--seed-role",
+        choices=("tuning", "report", "test"),
+        default="test",
+        help="what this run is to the seed ledger docs/seeds.json (tuning: settings are chosen on it;"
+        " report: a committed report; default test); the report's header says whether the seed is fresh",
     )
     p.add_argument(
         "--noise-density",
@@ -669,6 +721,27 @@ def _add_study(sub: Any) -> None:
         default=0.002,
         metavar="S",
         help="axle detector timing σ, s (default 0.002)",
+    )
+    p.add_argument(
+        "--location-odds",
+        type=float,
+        default=None,
+        metavar="LOG10",
+        help="name a support set only at 10^LOG10 to 1 against its best rival (default: the locator's, 2)",
+    )
+    p.add_argument(
+        "--decide",
+        metavar="PASSES_JSON",
+        help="take the decisions again on the passes a study saved (its passes.json), without simulating"
+        " them again: the same flags as that study (seed, passes, bridges, truth), other decision settings",
+    )
+    p.add_argument(
+        "--compare-with",
+        nargs="+",
+        default=[],
+        metavar="DIR",
+        help="other studies' output directories (their results.json): the pencil/FFT/SSI comparisons"
+        " are judged over their seeds and this one together (min–max over seeds)",
     )
     p.add_argument("--no-ssi", action="store_true", help="skip the pyoma2 SSI-cov comparison")
     p.add_argument("--no-fig13", action="store_true", help="skip rebuilding the paper's Fig. 13")

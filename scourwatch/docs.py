@@ -66,7 +66,7 @@ def study_block() -> str:
     if not STUDY_REPORT.exists():
         return "(no committed study report: run make study and copy out/study to docs/study)"
     lines = STUDY_REPORT.read_text().splitlines()
-    out = [ln for ln in lines if ln.startswith("Seeds this report was ever generated on")]
+    out = [ln for ln in lines if ln.startswith(("Seeds (docs/seeds.json)", "Seed "))]
     start = lines.index("## Targets") + 2
     end = next(i for i in range(start, len(lines)) if not lines[i].startswith("|"))
     out += ["", *lines[start:end], ""]
@@ -82,7 +82,7 @@ def sensor_block() -> str:
     if not SENSOR_REPORT.exists():
         return "(no committed sweep: run make study-sensors and copy out/study-sensors to docs/study/sensors)"
     lines = SENSOR_REPORT.read_text().splitlines()
-    out = [ln for ln in lines if ln.startswith("Seeds this report was ever generated on")]
+    out = [ln for ln in lines if ln.startswith(("Seeds (docs/seeds.json)", "Seed "))]
     out += ["", "![accelerometer sweep](docs/study/sensors/sweep.png)"]
     for title in ("## Location and false alarms", "## Departures against noise density"):
         start = next(i for i, ln in enumerate(lines) if ln.startswith(title))
@@ -92,7 +92,66 @@ def sensor_block() -> str:
     return "\n".join(out)
 
 
-TABLES = {"topics": topic_table, "parameters": param_table, "study": study_block, "sensors": sensor_block}
+BENCH_RESULTS = README.parent / "docs" / "bench" / "results.json"
+
+
+def bench_block() -> str:
+    """Every speed the README quotes, from the committed benchmark (docs/bench/results.json)."""
+    import json
+
+    if not BENCH_RESULTS.exists():
+        return "(no committed benchmark: run make bench)"
+    b = json.loads(BENCH_RESULTS.read_text())
+    m = b["machine"]
+    passes = ", ".join(f"{r['realtime_factor']:.0f}×" for r in b["vbi_passes"])
+    speeds = "/".join(f"{r['speed_kmh']:g}" for r in b["vbi_passes"])
+    steps = [r["step_us"] for r in b["vbi_passes"]]
+    g, sg, st, c = b["graph"], b["stream_graph"], b["stream"], b["campaign"]
+    lines = [
+        f"Measured by `make bench` at {b['commit']}, {b['date']}, on {m['cpu'] or 'an unnamed CPU'}"
+        f" ({m['cores']} cores; numpy {m['numpy']}, scipy {m['scipy']}, numba {m['numba']}):",
+        "",
+        f"- a whole pass on the full-order model with VBI: {passes} real time at {speeds} km/h"
+        f" ({min(steps):.0f}–{max(steps):.0f} µs a step); a scour state's set-up (assembly, full eigen"
+        f" solution, operators) {b['vbi_passes'][0]['setup_s']:.2f} s",
+    ]
+    if b.get("speedup_vs_opensees"):
+        lines.append(
+            f"- {b['speedup_vs_opensees']:.0f}× faster than OpenSeesPy's moving-force transient of the same"
+            f" mesh and Δt over a whole pass ({b['coupled_step_speedup_vs_opensees']:.0f}× per coupled step)"
+        )
+    if g.get("realtime_factor"):
+        lines.append(
+            f"- the whole graph, unpaced, held back only by its readers' flow reports (its highest lossless"
+            f" pace): {g['realtime_factor']:.0f}× real time, {g['blocks_lost']} of {g['blocks_published']}"
+            " blocks lost"
+        )
+    if st.get("realtime_factor"):
+        lines.append(
+            f"- the traffic-stream kernel at {st['vehicles_per_hour']:.0f} vehicles/h on one core:"
+            f" {st['realtime_factor']:.1f}× real time (target ≥ {st['target_realtime_factor']:.0f}×)"
+        )
+    if sg.get("realtime_factor"):
+        lines.append(
+            f"- a {sg['stream_s']:.0f} s stream at {sg['vehicles_per_hour']:.0f} vehicles/h through every"
+            f" node and the recorder, unpaced: {sg['realtime_factor']:.1f}× real time, {sg['messages_lost']}"
+            f" messages lost of {sg['blocks_published']} raw blocks and their followers"
+        )
+    if c.get("wall_s"):
+        lines.append(
+            f"- a campaign year ({c['days']} days × {c['windows_per_day']} windows) decided in"
+            f" {c['wall_s_365_days']:.0f} s on {c['cores']} cores (target ≤ {c['target_s_365_days']:.0f} s)"
+        )
+    return "\n".join(lines)
+
+
+TABLES = {
+    "topics": topic_table,
+    "parameters": param_table,
+    "study": study_block,
+    "sensors": sensor_block,
+    "bench": bench_block,
+}
 
 
 def render(text: str) -> str:

@@ -139,7 +139,7 @@ def verdict(
     for a in alerts:
         if scour is None or a.pass_id < scour["from_pass"]:
             problems.append(f"false alarm: pass {a.pass_id} at {a.location}")
-        elif set(a.supports) != {scour["support"]}:
+        elif set(a.supports) - {scour["support"]}:  # undetermined (names none) is no wrong support
             problems.append(
                 f"wrong support: pass {a.pass_id} at {a.location} ({scour['support']} is scoured)"
             )

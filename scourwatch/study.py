@@ -64,6 +64,8 @@ class StudyConfig:
     false_alarm_rate: float = 0.001
     local_floor_percent: float = 0.2
     """See LocatorConfig.local_floor_percent."""
+    location_log10_odds: float = LocatorConfig.location_log10_odds
+    """See LocatorConfig.location_log10_odds."""
     model_error: float = 0.03
     """See LocatorConfig.model_error."""
     ssi: bool = True
@@ -79,8 +81,9 @@ class StudyConfig:
     """Deck and substructure, drawn apart."""
     bridge_mass_factor: tuple[float, float] = (0.95, 1.05)
     continuous_depths_m: tuple[float, float] = (0.25, 5.0)
-    seed_history: tuple[int, ...] = ()
-    """Seeds this report was generated on before (the protocol: a committed report lists them)."""
+    seeds_line: str = ""
+    """The report's seed sentence, from the seed ledger as it stood before this run
+    (``scourwatch.provenance.freshness``; empty: not checked)."""
     healthy_share: float = 0.3
     """'random' mode: share of the test passes drawn healthy (the others spread over the scoured
     locations), so false alarms are measured on ≥ 300 of 1000."""
@@ -461,6 +464,7 @@ def _locator(config: StudyConfig, method: str, update_model: bool = True) -> Loc
             method=method,
             local_floor_percent=config.local_floor_percent,
             model_error=config.model_error,
+            location_log10_odds=config.location_log10_odds,
             update_model=update_model,
         ),
     )
@@ -484,6 +488,26 @@ class Outcome:
     """0.5 m at the pier only: located again with M6 withheld (does M6 carry the location?)."""
     fitted: dict[str, float] = field(default_factory=dict)
     """The factors the locator's model update found for this pass's bridge."""
+    runner_up: list[str] = field(default_factory=list)
+    log10_odds: float = math.nan
+    """log10 odds of the named set (or the best candidate) against ``runner_up``."""
+    candidates: list[list[str]] = field(default_factory=list)
+    """Location undetermined: the sets the alert was between."""
+    depth_sigma_parts_m: dict[str, tuple[float, float]] = field(default_factory=dict)
+    """Per support: the fit's own σ and the soil conventions' spread (WindowResult's)."""
+
+    @property
+    def scoured(self) -> set[str]:
+        return {s for s, d in zip(SUPPORTS, self.job.depths_m, strict=True) if d > 0}
+
+    @property
+    def alerted(self) -> bool:
+        return self.location not in ("none", "error")
+
+    @property
+    def names_unscoured(self) -> bool:
+        """The worst failure: the alert sends someone to a support that is not scoured."""
+        return bool(set(self.supports) - self.scoured)
 
     @property
     def correct(self) -> bool:
@@ -551,9 +575,13 @@ def _decide_bridge(args: tuple[list[JobResult], StudyConfig, str]) -> list[Outco
                 res.confidence,
                 res.z_scores,
                 res.shifts_percent,
-                undecided=res.undecided,
+                undecided=res.undecided or res.undetermined,
                 located_without_m6=without_m6,
                 fitted=dict(loc.update.factors) if loc.update else {},
+                runner_up=list(res.runner_up),
+                log10_odds=res.log10_odds,
+                candidates=[list(c) for c in res.candidates],
+                depth_sigma_parts_m=dict(res.depth_sigma_parts_m),
             )
         )
     return outcomes
@@ -628,7 +656,14 @@ def summary(outcomes: list[Outcome]) -> dict[str, Any]:
     pier05_with = [o.correct for o in outcomes if o.located_without_m6 is not None]
     fa = sum(o.location != "none" for o in healthy)
     fa_lo, fa_hi = clopper_pearson(fa, len(healthy)) if healthy else (math.nan, math.nan)
+    alerts = [o for o in outcomes if o.alerted]
+    wrong = sum(o.names_unscoured for o in alerts)
+    wrong_ci = clopper_pearson(wrong, len(alerts)) if alerts else (math.nan, math.nan)
     return {
+        "alerts": len(alerts),
+        "alerts_naming_unscoured": wrong,
+        "alerts_naming_unscoured_ci95": list(wrong_ci),
+        "alerts_undetermined": sum(o.location == "undetermined" for o in alerts),
         "test_passes": len(outcomes),
         "errors": sum(o.location == "error" for o in outcomes),
         "healthy_passes": len(healthy),
@@ -818,6 +853,9 @@ DEPTH_RMSE_MAX_M: dict[str, float] = {"original": 0.3, "all": 0.6}
 COVERAGE_1SIGMA: tuple[float, float] = (0.60, 0.75)
 """Share of located depths within their reported ±1σ (a Gaussian gives 68 %)."""
 FALSE_ALARM_MAX = 0.01
+WRONG_SUPPORT_MAX = 0.01
+"""Most alerts that may name a support that is not scoured (the worst failure: an inspector sent to
+the wrong support)."""
 """Largest observed false-alarm share of the healthy test passes."""
 DEPTH_WITHIN_MIN = 0.9
 """Least share of located supports whose depth is within ±0.25 m."""
@@ -854,10 +892,37 @@ def _rate_verdict(target: str, want: float, k: int, n: int, measured: str, at_mo
     return Verdict(target, wanted, measured, met)
 
 
+def _method_ratios(
+    table: dict[str, dict[str, float]],
+) -> tuple[list[tuple[float, str]], list[tuple[float, str]]]:
+    """Per deciding mode: plain FFT's RMSE over the pencil's, and the pencil's scatter over SSI's."""
+    decided = {k: row for k, row in table.items() if k in DECIDING}
+    fft = [(row["fft_plain_rmse"] / row["pencil_rmse"], k) for k, row in decided.items()]
+    ssi = [(row["pencil"] / row["ssi"], k) for k, row in decided.items()]
+    return [x for x in fft if math.isfinite(x[0])], [x for x in ssi if math.isfinite(x[0])]
+
+
+def _over_seeds(worst: dict[int, tuple[float, str]], fmt: str) -> str:
+    """'worst 6.5× (M6@S4) on seed 5102; over seeds 5101, 5102, 5103: 6.5–12.3×'."""
+    seeds = sorted(worst)
+    values = [worst[s][0] for s in seeds]
+    spread = f"{min(values):{fmt}}–{max(values):{fmt}}×"
+    return (
+        f"over seeds {', '.join(map(str, seeds))}: {spread} (worst mode per seed: "
+        + ", ".join(f"{worst[s][0]:{fmt}}× {worst[s][1]}" for s in seeds)
+        + ")"
+    )
+
+
 def verdicts(
-    summ: dict[str, Any], table: dict[str, dict[str, float]], truth: str = "design"
+    summ: dict[str, Any],
+    table: dict[str, dict[str, float]],
+    truth: str = "design",
+    other_tables: dict[int, dict[str, dict[str, float]]] | None = None,
+    seed: int = 0,
 ) -> list[Verdict]:
-    """Each target of the study judged on its numbers (``summary``, ``scatter_table``)."""
+    """Each target of the study judged on its numbers (``summary``, ``scatter_table``); the method
+    comparisons over this seed and ``other_tables`` (other seeds' scatter tables) together."""
     out = []
     for d, want in (RANDOM_LOCATED_TARGETS if truth == "random" else LOCATED_TARGETS).items():
         got = summ["located_per_depth"].get(d)
@@ -868,6 +933,16 @@ def verdicts(
                     f"{d} m located", want, k, got["n"], f"{100 * got['rate']:.1f} % ({k}/{got['n']})"
                 )
             )
+    n_alerts = summ.get("alerts", 0)
+    if n_alerts:
+        k = summ["alerts_naming_unscoured"]
+        lo, hi = summ["alerts_naming_unscoured_ci95"]
+        measured = (
+            f"{100 * k / n_alerts:.1f} % ({k}/{n_alerts}; 95 % CI {100 * lo:.1f}–{100 * hi:.1f} %;"
+            f" {summ['alerts_undetermined']} alerts undetermined)"
+        )
+        out.append(_rate_verdict("alerts naming an unscoured support", WRONG_SUPPORT_MAX, k, n_alerts,
+                                 measured, at_most=True))  # fmt: skip
     mx = summ["mixed_depths"]
     if mx["n"]:
         out.append(
@@ -926,30 +1001,27 @@ def verdicts(
             f"{100 * dw:.1f} % of {nd} supports (median error {summ['depth_abs_error_median_m']:.3f} m)"
         )
         out.append(_rate_verdict("depth within ±0.25 m", DEPTH_WITHIN_MIN, round(dw * nd), nd, measured))
-    decided = {k: row for k, row in table.items() if k in DECIDING}
-    fft_ratio = [(row["fft_plain_rmse"] / row["pencil_rmse"], k) for k, row in decided.items()]
-    ssi_ratio = [(row["pencil"] / row["ssi"], k) for k, row in decided.items()]
-    fft_ratio = [x for x in fft_ratio if math.isfinite(x[0])]
-    ssi_ratio = [x for x in ssi_ratio if math.isfinite(x[0])]
+    tables = {seed: table, **(other_tables or {})}
+    ratios = {s: _method_ratios(t) for s, t in tables.items()}
     modes = ", ".join(DECIDING)
-    if fft_ratio:
-        worst = min(fft_ratio)
+    fft_worst = {s: min(f) for s, (f, _) in ratios.items() if f}
+    ssi_worst = {s: max(x) for s, (_, x) in ratios.items() if x}
+    if fft_worst:
         out.append(
             Verdict(
                 f"pencil error ≥ {FFT_RMSE_RATIO_MIN:g}× below plain FFT peak picking (RMSE)",
                 modes,
-                f"worst {worst[0]:.1f}× ({worst[1]})",
-                worst[0] >= FFT_RMSE_RATIO_MIN,
+                _over_seeds(fft_worst, ".1f"),
+                min(v for v, _ in fft_worst.values()) >= FFT_RMSE_RATIO_MIN,
             )
         )
-    if ssi_ratio:
-        worst = max(ssi_ratio)
+    if ssi_worst:
         out.append(
             Verdict(
                 f"pencil scatter within {SSI_SCATTER_RATIO_MAX:g}× of pyoma2 SSI-cov's",
                 modes,
-                f"worst {worst[0]:.2f}× SSI's ({worst[1]})",
-                worst[0] <= SSI_SCATTER_RATIO_MAX,
+                _over_seeds(ssi_worst, ".2f") + " of SSI's",
+                max(v for v, _ in ssi_worst.values()) <= SSI_SCATTER_RATIO_MAX,
             )
         )
     return out
@@ -1025,6 +1097,8 @@ def load_results(path: Path) -> list[JobResult]:
     for d in json.loads(Path(path).read_text()):
         job = d.pop("job")
         job["depths_m"] = tuple(job["depths_m"])
+        job["truth"] = tuple(job["truth"])  # JSON lists back to the tuples the jobs were (hashable)
+        job["reference_hz"] = tuple(tuple(kv) for kv in job["reference_hz"])
         d["estimates"] = {
             method: [None if e is None else ModalEstimate.from_json(e) for e in found]
             for method, found in d["estimates"].items()

@@ -12,6 +12,7 @@ import numpy as np
 
 from bridge_model.names import SUPPORTS
 from locator_node.locate import PLAN
+from scourwatch.provenance import code_version
 from scourwatch.study import (
     FIG13_MODES,
     LOCATIONS,
@@ -40,7 +41,7 @@ def _plt():  # type: ignore[no-untyped-def]
 
 def plot_confusion(outcomes: list[Outcome], path: Path) -> np.ndarray:
     plt = _plt()
-    pred_labels = [*LOCATIONS, "error"]
+    pred_labels = [*LOCATIONS, "undetermined", "error"]
     m = np.zeros((len(LOCATIONS), len(pred_labels)), int)
     for o in outcomes:
         m[LOCATIONS.index(o.job.location), pred_labels.index(o.location)] += 1
@@ -183,12 +184,14 @@ def write_report(
     wall_s: float,
     runner: str,
     with_fig13: bool = True,
+    other_tables: dict[int, dict[str, dict[str, float]]] | None = None,
 ) -> dict[str, Any]:
-    """report.md with its plots and results.json; every number is computed in ``study``."""
+    """report.md with its plots and results.json; every number is computed in ``study``;
+    ``other_tables``: other seeds' scatter tables, for the method comparisons over seeds."""
     out.mkdir(parents=True, exist_ok=True)
     summ = summary(outcomes)
     table = scatter_table(results)
-    judged = verdicts(summ, table, config.truth)
+    judged = verdicts(summ, table, config.truth, other_tables, config.seed)
     summ["departure_error_s"] = departure_spread(results)
     confusion = plot_confusion(outcomes, out / "confusion.png")
     plot_detection(summ, out / "detection.png")
@@ -203,7 +206,7 @@ def write_report(
     lines = [
         *_header_lines(config, results, outcomes, wall_s, runner),
         *_target_lines(judged),
-        *_location_lines(summ, confusion, outcomes),
+        *_location_lines(summ, confusion, outcomes, config.location_log10_odds),
         *_field_lines(config, summ, outcomes),
         *_identification_lines(table),
         *_fig13_lines(change),
@@ -254,9 +257,7 @@ def _header_lines(
         "",
         f"Code: {CODE_AT_START}.",
         "",
-        "Seeds this report was ever generated on: "
-        f"{', '.join(map(str, [*config.seed_history, config.seed]))} "
-        f"(this run: seed {config.seed}).",
+        config.seeds_line or f"Seed {config.seed} (not checked against the seed ledger).",
         "",
         "Method: each pass runs the graph's cores (VBI → seeded noise at the pass's SNR → departure detector "
         "→ stabilised matrix pencil); the alarm is a one-sided Student-t test per mode at a "
@@ -266,27 +267,7 @@ def _header_lines(
     ]
 
 
-def _code_version() -> str:
-    """The commit this report's code came from (and whether the tree had changes), for staleness."""
-    import subprocess
-
-    root = Path(__file__).resolve().parents[1]
-    try:
-        sha = subprocess.run(
-            ["git", "rev-parse", "--short", "HEAD"], cwd=root, capture_output=True, text=True, timeout=10
-        ).stdout.strip()
-        dirty = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no"],
-            cwd=root, capture_output=True, text=True, timeout=10,
-        ).stdout.strip()  # fmt: skip
-    except (OSError, subprocess.SubprocessError):
-        return "commit unknown (not a git checkout)"
-    if not sha:
-        return "commit unknown (not a git checkout)"
-    return f"commit {sha}" + (" with local changes" if dirty else "")
-
-
-CODE_AT_START = _code_version()
+CODE_AT_START = code_version()
 """The code a study ran on: taken when the command started (this module is imported first), not
 when the report is written — the tree may change under a long run (a report once said 'with
 local changes' of files its passes never imported)."""
@@ -300,7 +281,9 @@ def _target_lines(judged: list[Verdict]) -> list[str]:
     return lines
 
 
-def _location_lines(summ: dict[str, Any], confusion: np.ndarray, outcomes: list[Outcome]) -> list[str]:
+def _location_lines(
+    summ: dict[str, Any], confusion: np.ndarray, outcomes: list[Outcome], log10_odds: float
+) -> list[str]:
     lines = [
         "",
         "## Location per depth and location",
@@ -322,12 +305,25 @@ def _location_lines(summ: dict[str, Any], confusion: np.ndarray, outcomes: list[
         "",
         "Confusion matrix (rows: truth; columns: located):",
         "",
-        "| truth \\ located | " + " | ".join([*LOCATIONS, "error"]) + " |",
-        "|---|" + "---|" * (len(LOCATIONS) + 1),
+        "| truth \\ located | " + " | ".join([*LOCATIONS, "undetermined", "error"]) + " |",
+        "|---|" + "---|" * (len(LOCATIONS) + 2),
     ]
     for i, loc in enumerate(LOCATIONS):
         lines.append(f"| {loc} | " + " | ".join(str(v) for v in confusion[i]) + " |")
     missed = [o for o in outcomes if not o.correct]
+    wrong = [o for o in outcomes if o.alerted and o.names_unscoured]
+    n_alerts = sum(o.alerted for o in outcomes)
+    lines += [
+        "",
+        "## Alerts that name an unscoured support",
+        "",
+        f"{len(wrong)} of {n_alerts} alerts named a support that was not scoured (the worst failure:"
+        " an inspector sent to the wrong support); a set is named only at odds of at least"
+        f" {10**log10_odds:.3g} to 1 against its best rival, else the alert says the location is"
+        " undetermined between the candidates.",
+        "",
+    ]
+    lines += [f"- {_why(o)}; runner-up {o.runner_up}, log10 odds {o.log10_odds:.2f}" for o in wrong]
     lines += ["", "## Where it went wrong", ""]
     if missed:
         lines += [f"- {_why(o)}" for o in missed]
@@ -457,11 +453,18 @@ def _outcome_json(o: Outcome) -> dict[str, Any]:
         "index": o.job.index,
         "truth": o.job.location,
         "depths_m": o.job.depths_m,
+        "continuous": o.job.continuous,
+        "bridge": o.job.bridge,
         "located": o.location,
         "supports": o.supports,
         "depth_estimate_m": o.depths_m,
         "depth_sigma_m": o.depth_sigma_m,
+        "depth_sigma_parts_m": o.depth_sigma_parts_m,
         "confidence": o.confidence,
+        "runner_up": o.runner_up,
+        "log10_odds": None if not math.isfinite(o.log10_odds) else o.log10_odds,
+        "candidates": o.candidates,
+        "names_unscoured": o.names_unscoured,
         "z": o.z_scores,
         "shifts_percent": o.shifts_percent,
         "speed_kmh": o.job.speed_kmh,
@@ -530,8 +533,7 @@ def write_sweep_report(
         "",
         f"Code: {CODE_AT_START}.",
         "",
-        "Seeds this report was ever generated on: "
-        f"{', '.join(map(str, [*config.seed_history, config.seed]))} (this run: seed {config.seed}).",
+        config.seeds_line or f"Seed {config.seed} (not checked against the seed ledger).",
         "",
         "![sweep](sweep.png)",
         "",

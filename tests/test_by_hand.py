@@ -17,7 +17,6 @@ import subprocess
 import sys
 import threading
 import time
-import warnings
 from pathlib import Path
 
 import pytest
@@ -57,11 +56,14 @@ def same_alerts(got: list[Alert], want: list[Alert], fresh: bool = False) -> Non
     ]
     for x, y in zip(got, want, strict=True):
         assert x.sensors_used == y.sensors_used
-        # To 1e-6: the same windows give the same modes to the last digit, but the depth's inversion
-        # (Gauss–Newton over cached curves) has been seen to differ in the ninth digit between runs.
-        assert x.confidence == pytest.approx(y.confidence, abs=1e-6)
+        assert (x.runner_up, x.candidates) == (y.runner_up, y.candidates)
+        # The same windows give the same decision to 1e-9 (restored: it had been widened to 1e-6
+        # for a ninth-digit difference between runs); a fresh simulation carries the BLAS build's
+        # ~1e-7 in the modes into the inversion.
+        tol = 1e-6 if fresh else 1e-9
+        assert x.confidence == pytest.approx(y.confidence, abs=tol)
         for s, d in y.depths_m.items():
-            assert x.depths_m[s] == pytest.approx(d, rel=1e-6)
+            assert x.depths_m[s] == pytest.approx(d, rel=tol)
         for mode, v in y.shifts_percent.items():
             assert x.shifts_percent[mode] == pytest.approx(
                 v, rel=0 if fresh else 1e-9, abs=1e-4 if fresh else 1e-12
@@ -152,22 +154,11 @@ def test_the_committed_sample_bag_replays_to_the_alert_recorded_in_it(tmp_path):
     want = recorded_alerts()
     assert want, "the sample bag records no alert (make sample-bag)"
     assert want[-1].supports == ["pier"]  # the sample scenario scours the pier by 5 m
-    for attempt in (1, 2):
-        run_dir = tmp_path / f"attempt{attempt}"
-        run_dir.mkdir()
-        try:
-            same_replayed_alerts(run_dir, _replay_sample(run_dir, "10"), want)
-        except AssertionError as exc:
-            # KNOWN OPEN: in 2 fresh-clone CI suites of about 8 (never alone) this replay failed. The
-            # second time S4's sensor node read all 192 raw blocks and published none: its output
-            # never matched the locator's reader (a DDS discovery miss between two participants, as
-            # in the Foxglove test's flake), so the locator had three sensors. Not yet understood.
-            # One retry on a fresh domain, the first failure shown; a second fails.
-            if attempt == 2:
-                raise
-            warnings.warn(f"sample replay, attempt 1 failed (retrying): {str(exc)[-4000:]}", stacklevel=1)
-            continue
-        break
+    # Once, no retry. This replay failed in 2 fresh-clone CI suites of about 8: S4's sensor node
+    # read all 192 raw blocks and published none. A sensor holds its output until its readers have
+    # matched, and released it only when its next block came: a short replay's last block arrived
+    # before the match, and nothing released it again (now a timer does, sensor_nodes.node).
+    same_replayed_alerts(tmp_path, _replay_sample(tmp_path, "10"), want)
 
 
 def test_foxglove_sees_every_topic_and_receives_the_alert_live(tmp_path):
@@ -180,26 +171,13 @@ def test_foxglove_sees_every_topic_and_receives_the_alert_live(tmp_path):
     from msgs_schema import contract
 
     want = recorded_alerts()
-    for attempt in (1, 2):
-        run_dir = tmp_path / f"attempt{attempt}"
-        run_dir.mkdir()
-        port = _free_port()
-        got: dict = {}
-        client = threading.Thread(target=_foxglove_client, args=(port, got), daemon=True)
-        client.start()
-        try:
-            same_replayed_alerts(
-                run_dir, _replay_sample(run_dir, "2", "--foxglove", f"127.0.0.1:{port}"), want
-            )
-        except AssertionError as exc:
-            # KNOWN OPEN: in 2 of 4 fresh-clone CI suites (never alone, nor after test_bags alone)
-            # this run's locator logged nothing while the sensors had readers; not yet understood.
-            # One retry on a fresh domain and port, the first failure shown; a second fails.
-            if attempt == 2:
-                raise
-            warnings.warn(f"foxglove replay, attempt 1 failed (retrying): {str(exc)[-4000:]}", stacklevel=1)
-            continue
-        break
+    port = _free_port()
+    got: dict = {}
+    client = threading.Thread(target=_foxglove_client, args=(port, got), daemon=True)
+    client.start()
+    # Once, no retry (this run's locator once logged nothing while the sensors had readers: the
+    # sensors' held output, released only by a next block, sensor_nodes.node).
+    same_replayed_alerts(tmp_path, _replay_sample(tmp_path, "2", "--foxglove", f"127.0.0.1:{port}"), want)
     client.join(timeout=30)
     spectra = [f"/foxglove/spectrum/{s}" for s in contract.SENSORS]
     assert got.get("advertised") == sorted([t.name for t in contract.all_topics() if t.recorded] + spectra), (

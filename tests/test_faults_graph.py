@@ -220,8 +220,16 @@ def test_a_killed_locator_comes_back_with_its_baseline(tmp_path):
     assert "baseline learnt and saved to" in log and "baseline loaded from" in log
     assert "learning baseline" not in log.split("baseline loaded from")[1]
     assert [(a["pass"], a["location"]) for a in alerts] == [(11, "pier")], alerts
-    # A pass whose data went only to the dead life is reported as lost, not waited for.
-    assert "12/12 passes processed" in r.stdout or "lost to a restart" in r.stdout
+    # A pass whose data went only to the dead life is reported as lost, not waited for: only passes
+    # in flight when the locator died (those after pass 3, before the scoured pass 11 that the new
+    # life located) can be lost, one after another from pass 4, and every pass is accounted for.
+    import re
+
+    done = re.search(r"(\d+)/12 passes processed", r.stdout)
+    lost_m = re.search(r"lost to a restart: \[([\d, ]*)\]", r.stdout)
+    lost = [int(x) for x in lost_m[1].split(",")] if lost_m and lost_m[1].strip() else []
+    assert done is not None and int(done[1]) + len(lost) == 12, r.stdout
+    assert lost == list(range(4, 4 + len(lost))) and 11 not in lost, r.stdout
 
 
 def test_losing_s2_for_the_whole_scenario_still_alarms_on_m1_and_locates(tmp_path):

@@ -14,6 +14,7 @@ import pytest
 
 from bridge_model.names import SUPPORTS
 from tests.domains import fresh_domain
+from tests.needs import require
 
 DATA = Path(__file__).parent / "data"
 SCOURWATCH = [sys.executable, "-m", "scourwatch"]
@@ -105,8 +106,16 @@ def test_scenarios_a_to_d_are_located_and_healthy_passes_are_not(tmp_path):
             "shifts_percent",
             "sensors_used",
             "confidence",
+            "runner_up",
+            "runner_up_log10_odds",
+            "candidates",
+            "undetermined",
             "stamp",
         }
+        # Named at the locator's odds against the best set that leaves a named support unscoured
+        # (5 m moves its local mode by 30–40 %: no rival comes near).
+        assert a["candidates"] == [] and a["undetermined"] == ""
+        assert a["runner_up_log10_odds"] is None or a["runner_up_log10_odds"] >= 1.0, a
         assert set(a["shifts_percent"]) == {"M1", "M4", "M5", "M6"}
         # 5 m everywhere it scoured, read back through the FE inversion. Issue 12: the locator does
         # not know the post-scour soil convention (re-based soil needs less depth for the same
@@ -185,9 +194,7 @@ def _can_make_netns() -> str | None:
 
 def test_nothing_leaves_the_host(tmp_path):
     """Run a scenario in a fresh namespace with loopback and a dummy link; the link sends nothing."""
-    reason = _can_make_netns()
-    if reason:
-        pytest.skip(reason)
+    require(_can_make_netns())
     ns = f"swtest{os.getpid()}"
 
     def sh(*a: str) -> subprocess.CompletedProcess:
@@ -239,8 +246,7 @@ def _sockets_of(pids: set[int]) -> list[str]:
 def test_default_run_listens_on_loopback_only(tmp_path):
     """While the default graph runs, every socket of every node is bound to 127.0.0.0/8, or is the
     DDS discovery multicast group — and that group is joined on lo alone (/proc/net/igmp)."""
-    if not shutil.which("ss"):
-        pytest.skip("needs ss (iproute2)")
+    require(None if shutil.which("ss") else "needs ss (iproute2)")
     logs = tmp_path / "logs"
     cmd = [*SCOURWATCH, "run", "--scenario", str(DATA / "graph_healthy.yaml"), "--domain-id", domain(),
            "--log-dir", str(logs)]  # fmt: skip

@@ -18,3 +18,16 @@ def test_the_tables_name_every_topic_and_parameter():
     for node, table in params.NODES.items():
         for name in table:
             assert f"| {node} | `{name}` |" in rows
+
+
+def test_the_sims_default_pace_is_below_the_committed_lossless_pace():
+    """The sim's default pace must be one the graph takes without loss on the benchmark's machine
+    (docs/bench/results.json: the whole graph unpaced, held back only by its readers)."""
+    import json
+
+    from scourwatch.docs import BENCH_RESULTS
+
+    bench = json.loads(BENCH_RESULTS.read_text())
+    lossless = bench["graph_highest_lossless_pace_x"]
+    assert lossless is not None and bench["graph_blocks_lost"] == 0, bench["graph"]
+    assert params.NODES["scour_sim"]["realtime_factor"].default <= lossless

@@ -312,10 +312,13 @@ def test_a_local_mode_that_a_moved_neighbour_spoils_is_set_aside_and_the_rest_lo
     assert res.set_aside.startswith("M4@S1 -2.")
     assert res.depths_m["rhs"] == pytest.approx(1.5, abs=0.25)
     # The same spoilt M4 with no M5 to show it is M5's pole: scour is continuous, and −2.5 % of M4
-    # is what ≈ 0.35 m at the LHS abutment would do, so the data fit LHS + RHS (the RHS named by
-    # elimination, M1 needing more than the LHS can give). Indistinguishable from the data alone.
+    # is what ≈ 0.35 m at the LHS abutment would do, so the data fit LHS + RHS about as well as
+    # LHS + pier. The unscoured LHS abutment must not be named: the alarm stands, its location is
+    # undetermined (the issue's first expectation, restored), and no support is named.
     res = _window(loc, ref, shifts, SIGMA, missing=(("M5", "S3"),))
-    assert res.alarm and res.supports == ["lhs", "rhs"], res.depths_m
+    assert res.alarm and res.supports == [] and res.location == "undetermined", res.depths_m
+    assert res.candidates and res.log10_odds < loc.config.location_log10_odds
+    assert "location undetermined between" in res.undetermined
 
 
 def test_a_support_whose_own_local_mode_is_unseen_is_named_only_by_elimination():
@@ -330,15 +333,27 @@ def test_a_support_whose_own_local_mode_is_unseen_is_named_only_by_elimination()
     shifts = {(m, s): pred[m] for m, s in (("M1", "S1"), ("M1", "S2"), ("M1", "S3"), ("M4", "S1"),
                                             ("M5", "S3"), ("M6", "S4"))}  # fmt: skip
     res = _window(loc, ref, shifts, SIGMA, missing=("S4", ("M4", "S1")))
-    assert res.alarm and res.supports == []
-    assert "location undetermined: M4 not identified, M6 not identified" in res.undecided
-    # With M6 unseen only M1 sets the depth, and under the re-based soil convention ≈ 0.6 m does
-    # what 1 m does under the original one: the depth's σ carries that choice.
+    assert res.alarm and res.supports == [] and res.location == "undetermined"
+    assert res.candidates == [["lhs"], ["pier"]]
+    assert "location undetermined: M4 not identified, M6 not identified" in res.undetermined
+    # With M6 unseen only M1 sets the depth, and under the re-based soil convention a shallower
+    # scour does what 1 m does under the original one: the depth's σ carries that choice. Bounds
+    # from the two conventions inverted one at a time: a two-point mixture lies between them and
+    # its spread is at most half their distance (plus each fit's own σ, tiny with M1 alone).
+    from locator_node.depth import Observation, invert
+
     res = _window(loc, ref, shifts, SIGMA, missing=("S4",))
     assert res.supports == ["pier"]
-    assert (
-        abs(res.depths_m["pier"] - 1.0) <= 1.5 * res.depth_sigma_m["pier"] and res.depth_sigma_m["pier"] > 0.1
-    )
+    obs = {m: Observation(res.shifts_percent[m], 0.0) for m in res.shifts_percent}
+    sig = {m: math.hypot(SIGMA[m] * 100, 0.2 if m != "M1" else 0.0) for m in obs}
+    obs = {m: Observation(o.shift_percent, sig[m]) for m, o in obs.items()}
+    one = [invert([sm], obs, loc.config.model_error, loc.support_penalty()) for sm in loc.shift_models]
+    d = sorted(i.depths_m["pier"] for i in one)
+    fit = max(i.sigma_m["pier"] for i in one)
+    got, sigma = res.depths_m["pier"], res.depth_sigma_m["pier"]
+    assert d[0] - 3 * fit <= got <= d[1] + 3 * fit and d[0] <= 1.0 <= d[1] + 3 * fit, (d, got)
+    assert 0.1 < sigma <= (d[1] - d[0]) / 2 + 3 * fit, (d, fit, sigma)
+    assert abs(got - 1.0) <= 1.5 * sigma
 
 
 def test_a_target_that_too_few_passes_cannot_decide_is_not_reported_as_missed():

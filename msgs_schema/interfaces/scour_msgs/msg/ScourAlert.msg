@@ -4,6 +4,9 @@ uint8 LOCATION_LHS=1
 uint8 LOCATION_PIER=2
 uint8 LOCATION_RHS=3
 uint8 LOCATION_SEVERAL=4
+# Scour (the alarm modes moved), but the data cannot tell which support: `supports` is empty and
+# `candidates` holds the sets it is between
+uint8 LOCATION_UNDETERMINED=5
 std_msgs/Header header
 uint32 pass_id
 uint8 location
@@ -16,6 +19,16 @@ float64[] shifts_percent
 string[] sensors_used
 # Posterior probability of these supports against the best other set (equal priors)
 float64 confidence
+# The claim's runner-up: the best support set in which a named support (or, when undetermined,
+# the best candidate's) is not scoured; and log10 of the odds against it (the likelihood ratio;
+# +inf when no such set). A support set is named only at odds of at least 10 to 1 (the locator's
+# location_log10_odds).
+string[] runner_up
+float64 runner_up_log10_odds
+# LOCATION_UNDETERMINED: the support sets the alert is between, best first, each "+"-joined
+# ("pier", "lhs+pier"), and why they cannot be told apart
+string[] candidates
+string undetermined
 # Estimated scour depth per support in `supports` (m below the pile head) and its 1σ
 float64[] depths_m
 float64[] depth_sigma_m
