@@ -65,15 +65,26 @@ bench: install
 # The randomised study (the field is not the model): 10 bridges drawn, 10 baseline passes each,
 # 1000 test passes, continuous depths (13 min on 2 cores); `make study PASSES=20` is a smoke run.
 # Every run is entered in the seed ledger docs/seeds.json (SEED_ROLE: test unless said; the report's
-# header says from the ledger whether its seed was fresh). docs/study/ was made with
-# SEED=5102 SEED_ROLE=report (location_log10_odds chosen on the tuning seed 5101).
+# header says from the ledger whether its seed was fresh). COMPARE: other studies' directories, so
+# that the pencil/FFT/SSI comparisons are judged over several seeds. docs/study/ was made with
+#   make study-compare-seeds && make study SEED_ROLE=report COMPARE="out/study-5101 out/study-5103"
+# (location_log10_odds and depth_sigma_scale were chosen on the tuning seed 5101).
 PASSES  ?= 1000
 SEED    ?= 5102
 SEED_ROLE ?= test
 BRIDGES ?= 10
+COMPARE ?=
 study: install
 	$(VENV)/bin/scourwatch study --truth random --bridges $(BRIDGES) --baseline-passes 10 \
-		--passes $(PASSES) --seed $(SEED) --seed-role $(SEED_ROLE) --out out/study
+		--passes $(PASSES) --seed $(SEED) --seed-role $(SEED_ROLE) --out out/study \
+		$(if $(COMPARE),--compare-with $(COMPARE))
+# The comparison seeds: 5101 (the tuning seed, 1000 passes) and 5103 (300 passes), ≈ 20 min.
+.PHONY: study-compare-seeds
+study-compare-seeds: install
+	$(VENV)/bin/scourwatch study --truth random --bridges 10 --baseline-passes 10 --passes 1000 \
+		--seed 5101 --seed-role tuning --no-fig13 --out out/study-5101
+	$(VENV)/bin/scourwatch study --truth random --bridges 10 --baseline-passes 10 --passes 300 \
+		--seed 5103 --seed-role report --no-fig13 --out out/study-5103
 
 # Issue 13: which accelerometer a bridge needs — the same 200 test passes (+ 10 baseline) at each
 # noise density on all four channels, windows from the deck-end axle detector (study-sensors) or

@@ -24,7 +24,7 @@ from bridge_model.config import SOIL_PROFILES
 from bridge_model.names import SUPPORT_TITLES, SUPPORTS
 from locator_node.baseline import Baseline, Score, threshold
 from locator_node.compensate import Compensation, Conditions
-from locator_node.depth import LOCAL_MODE, Observation, ShiftModel, invert
+from locator_node.depth import LOCAL_MODE, Inversion, Observation, ShiftModel, invert
 from locator_node.identify import ModalEstimate, fft_peak, free_decay_mode
 from locator_node.update import ModelUpdate, fit_factors
 from msgs_schema.records import location_of, odds_text, set_title
@@ -527,6 +527,17 @@ class Locator:
             result.set_aside = named(suspect)
             inv, observed = retry, rest
             result.fit_chi2, result.fit_dof = retry.chi2_fit, retry_dof
+        self._claim(result, inv, observed, obs)
+
+    def _claim(
+        self,
+        result: WindowResult,
+        inv: Inversion,
+        observed: dict[str, Observation],
+        obs: dict[str, tuple[str, Score]],
+    ) -> None:
+        """Name the inversion's supports, or say why the location is undetermined: a support whose
+        local mode was not seen, or a runner-up too close to the best set."""
         m1 = f"M1 {result.shifts_percent['M1']:+.2f} %" if "M1" in result.shifts_percent else "M1"
         result.runner_up, result.log10_odds = list(inv.runner_up), inv.log10_odds
         blind = [s for s in SUPPORTS if LOCAL_MODE[s] not in observed]

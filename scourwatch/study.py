@@ -933,16 +933,7 @@ def verdicts(
                     f"{d} m located", want, k, got["n"], f"{100 * got['rate']:.1f} % ({k}/{got['n']})"
                 )
             )
-    n_alerts = summ.get("alerts", 0)
-    if n_alerts:
-        k = summ["alerts_naming_unscoured"]
-        lo, hi = summ["alerts_naming_unscoured_ci95"]
-        measured = (
-            f"{100 * k / n_alerts:.1f} % ({k}/{n_alerts}; 95 % CI {100 * lo:.1f}–{100 * hi:.1f} %;"
-            f" {summ['alerts_undetermined']} alerts undetermined)"
-        )
-        out.append(_rate_verdict("alerts naming an unscoured support", WRONG_SUPPORT_MAX, k, n_alerts,
-                                 measured, at_most=True))  # fmt: skip
+    out += _wrong_support_verdict(summ)
     mx = summ["mixed_depths"]
     if mx["n"]:
         out.append(
@@ -1001,7 +992,27 @@ def verdicts(
             f"{100 * dw:.1f} % of {nd} supports (median error {summ['depth_abs_error_median_m']:.3f} m)"
         )
         out.append(_rate_verdict("depth within ±0.25 m", DEPTH_WITHIN_MIN, round(dw * nd), nd, measured))
-    tables = {seed: table, **(other_tables or {})}
+    return out + _method_verdicts({seed: table, **(other_tables or {})})
+
+
+def _wrong_support_verdict(summ: dict[str, Any]) -> list[Verdict]:
+    """The share of alerts that named a support that was not scoured (the worst failure)."""
+    n_alerts = summ.get("alerts", 0)
+    if not n_alerts:
+        return []
+    k = summ["alerts_naming_unscoured"]
+    lo, hi = summ["alerts_naming_unscoured_ci95"]
+    measured = (
+        f"{100 * k / n_alerts:.1f} % ({k}/{n_alerts}; 95 % CI {100 * lo:.1f}–{100 * hi:.1f} %;"
+        f" {summ['alerts_undetermined']} alerts undetermined)"
+    )
+    target = "alerts naming an unscoured support"
+    return [_rate_verdict(target, WRONG_SUPPORT_MAX, k, n_alerts, measured, at_most=True)]
+
+
+def _method_verdicts(tables: dict[int, dict[str, dict[str, float]]]) -> list[Verdict]:
+    """The pencil against plain FFT and SSI-cov, judged on the worst mode of every seed's table."""
+    out = []
     ratios = {s: _method_ratios(t) for s, t in tables.items()}
     modes = ", ".join(DECIDING)
     fft_worst = {s: min(f) for s, (f, _) in ratios.items() if f}
