@@ -63,6 +63,26 @@ def run(
     return r, data
 
 
+def _rebased_depths_of_5m() -> dict[str, float]:
+    """Per support: the depth that gives, under re-based soil, the shifts 5 m gives under the
+    original soil (the least of its local mode's and M1's reading)."""
+    import dataclasses
+
+    from bridge_model.config import BridgeConfig
+    from locator_node.depth import LOCAL_MODE, ShiftModel
+
+    c = BridgeConfig()
+    original = ShiftModel(c)
+    rebased = ShiftModel(
+        dataclasses.replace(c, factors=dataclasses.replace(c.factors, soil_profile="rebased"))
+    )
+    out = {}
+    for i, s in enumerate(("lhs", "pier", "rhs")):
+        shifts = original.shifts(tuple(5.0 if k == i else 0.0 for k in range(3)))
+        out[s] = min(rebased.depth_from(s, m, shifts[m]) for m in (LOCAL_MODE[s], "M1"))
+    return out
+
+
 def test_scenarios_a_to_d_are_located_and_healthy_passes_are_not(tmp_path):
     """…and, issue 16, a user who joins after the first alert still gets it: `scourwatch echo`
     and the README's example subscriber (examples/alert_subscriber.py), both started once the
@@ -83,7 +103,9 @@ def test_scenarios_a_to_d_are_located_and_healthy_passes_are_not(tmp_path):
         )  # fmt: skip
 
     when_logged(tmp_path / "logs" / "scour_locator.log", "ALERT pass 4", join_late)
-    r, alerts = run(tmp_path, "graph_all_cases.yaml", domain_id=d)
+    r, alerts = run(
+        tmp_path, "graph_all_cases.yaml", "--params", str(DATA / "params_pace10.yaml"), domain_id=d
+    )
     assert r.returncode == 0, r.stdout + r.stderr
     echo_out, echo_err = late["echo"].communicate(timeout=150)
     assert late["echo"].returncode == 0, echo_err
@@ -92,6 +114,7 @@ def test_scenarios_a_to_d_are_located_and_healthy_passes_are_not(tmp_path):
     assert ex_out.startswith("pass 4: scour at LHS abutment (lhs "), ex_out + ex_err
     by_pass = {a["pass"]: a for a in alerts}
     assert set(by_pass) == {4, 5, 6, 7}, by_pass
+    rebased = _rebased_depths_of_5m()
     assert by_pass[4]["location"] == "lhs" and by_pass[4]["supports"] == ["lhs"]
     assert by_pass[5]["location"] == "pier" and by_pass[5]["supports"] == ["pier"]
     assert by_pass[6]["location"] == "rhs" and by_pass[6]["supports"] == ["rhs"]
@@ -117,13 +140,18 @@ def test_scenarios_a_to_d_are_located_and_healthy_passes_are_not(tmp_path):
         assert a["candidates"] == [] and a["undetermined"] == ""
         assert a["runner_up_log10_odds"] is None or a["runner_up_log10_odds"] >= 1.0, a
         assert set(a["shifts_percent"]) == {"M1", "M4", "M5", "M6"}
-        # 5 m everywhere it scoured, read back through the FE inversion. Issue 12: the locator does
-        # not know the post-scour soil convention (re-based soil needs less depth for the same
-        # shifts), so its depth is the two conventions' weighted mean and σ carries their spread.
+        # 5 m everywhere it scoured, read back through the FE inversion. The locator does not know
+        # the post-scour soil convention (healthy data cannot tell them apart), so its depth is
+        # the two conventions' likelihood-weighted mean and σ carries their spread. Bounds from the
+        # design model under each convention, computed here: the same shifts come from 5 m under
+        # the original soil (the sim's) and from `rebased[s]` under re-based soil, so the depth
+        # lies between the two (± 0.25 m, the grid's half-step) and σ is at most half their
+        # distance (± 0.25 m). (It was |d − 5| ≤ max(2σ, 0.25) with σ up to 1 m: it passed anywhere.)
         assert set(a["depths_m"]) == set(a["supports"])
         for s, d in a["depths_m"].items():
             sigma = a["depth_sigma_m"][s]
-            assert abs(d - 5.0) <= max(2 * sigma, 0.25) and 0 < sigma < 1.0, (s, d, sigma)
+            lo = rebased[s] - 0.25
+            assert lo <= d <= 5.25 and 0 < sigma <= (5.0 - rebased[s]) / 2 + 0.25, (s, d, sigma, rebased[s])
     assert by_pass[5]["shifts_percent"]["M6"] == pytest.approx(-14.4, abs=1.0)
     assert "ALERT pass 5: scour at pier" in r.stdout
     # Every block the sim published reached the sensor nodes and, through them, the locator.

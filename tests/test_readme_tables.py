@@ -20,14 +20,18 @@ def test_the_tables_name_every_topic_and_parameter():
             assert f"| {node} | `{name}` |" in rows
 
 
-def test_the_sims_default_pace_is_below_the_committed_lossless_pace():
-    """The sim's default pace must be one the graph takes without loss on the benchmark's machine
-    (docs/bench/results.json: the whole graph unpaced, held back only by its readers)."""
+def test_the_committed_benchmark_lost_nothing_where_the_sim_outran_the_graph():
+    """The sim's default pace (40×) may be above what the graph takes on a given machine (the
+    committed benchmark measures its highest lossless pace): the sim is then held back by
+    its readers' flow reports. The committed benchmark ran the graph unpaced — the sim asking for
+    more than any pace — and must show nothing lost, for passes and for a stream."""
     import json
 
     from scourwatch.docs import BENCH_RESULTS
 
     bench = json.loads(BENCH_RESULTS.read_text())
-    lossless = bench["graph_highest_lossless_pace_x"]
-    assert lossless is not None and bench["graph_blocks_lost"] == 0, bench["graph"]
-    assert params.NODES["scour_sim"]["realtime_factor"].default <= lossless
+    assert bench["graph_highest_lossless_pace_x"] is not None and bench["graph_blocks_lost"] == 0, bench[
+        "graph"
+    ]
+    assert bench["stream_graph_messages_lost"] == 0, bench["stream_graph"]
+    assert bench["commit"].startswith("commit ") and bench["machine"]["cores"]
