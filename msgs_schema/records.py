@@ -52,8 +52,10 @@ def set_title(supports: list[str] | tuple[str, ...]) -> str:
 
 
 def odds_text(log10_odds: float) -> str:
-    """Odds to one, as read: "∞", "3.2e+04"."""
-    return "∞" if math.isinf(log10_odds) else f"{10.0 ** min(log10_odds, 300.0):.3g}"
+    """Odds to one, as read: "∞", "3.2", "1.2e+04", "1e+1734" (beyond a float's range)."""
+    if math.isinf(log10_odds):
+        return "∞"
+    return f"{10.0**log10_odds:.3g}" if log10_odds < 100 else f"1e+{log10_odds:.0f}"
 
 
 @dataclass(frozen=True)

@@ -2,10 +2,10 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 13994287344
+    nanoseconds: 13992875549
   starting_time:
-    nanoseconds_since_epoch: 1797515709579000119
-  message_count: 1811
+    nanoseconds_since_epoch: 1797777468557222040
+  message_count: 1816
   topics_with_message_count:
   - topic_metadata:
       name: /clock
@@ -137,7 +137,7 @@ rosbag2_bagfile_information:
           sec: 0
           nsec: 0
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_88483767d3825ac4ed69c09d6a551e6d44bd99c46b08ddf34bdf8ce953fdf3eb
+      type_description_hash: RIHS01_b473a5276c44d9677e781e166fe695464b8d01caebeae14eaa3cb2b7424c7e60
     message_count: 1
   - topic_metadata:
       name: /scour/identity
@@ -182,7 +182,7 @@ rosbag2_bagfile_information:
           nsec: 0
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
-    message_count: 64
+    message_count: 69
   - topic_metadata:
       name: /bridge/raw/S1
       type: scour_msgs/msg/AccelBlock
@@ -630,10 +630,10 @@ rosbag2_bagfile_information:
   files:
   - path: sample_0.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797515709579000119
+      nanoseconds_since_epoch: 1797777468557222040
     duration:
-      nanoseconds: 13994287344
-    message_count: 1811
+      nanoseconds: 13992875549
+    message_count: 1816
   custom_data:
     scourwatch.alerts_trusted: '1'
     scourwatch.alerts_flagged: '0'
