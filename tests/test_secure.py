@@ -152,11 +152,17 @@ def _free_ports(n: int) -> list[int]:
     return ports
 
 
-def tls_profile_plain(port: int, peer: int | None) -> str:
-    """A participant that speaks TCP without TLS (a host without any certificate)."""
+def tls_profile_plain(port: int, peer: int | None, domain_id: int = 0, participant_id: int = 0) -> str:
+    """A participant that speaks TCP without TLS (a host without any certificate): participant
+    ``participant_id`` of ``domain_id``; its peer, if any, is participant 0 (see ``tls_profile``:
+    a peer listed without its discovery port is tried at ids 0–3 only, and ids are drawn host-wide,
+    so in a full test session the control pair once never met)."""
+    from scourwatch.tls_profile import discovery_port
+
     peers = (
         f"<builtin><initialPeersList><locator><tcpv4><address>127.0.0.1</address>"
-        f"<physical_port>{peer}</physical_port></tcpv4></locator></initialPeersList></builtin>"
+        f"<physical_port>{peer}</physical_port><port>{discovery_port(domain_id, 0)}</port>"
+        "</tcpv4></locator></initialPeersList></builtin>"
         if peer
         else ""
     )
@@ -168,6 +174,7 @@ def tls_profile_plain(port: int, peer: int | None) -> str:
     <listening_ports><port>{port}</port></listening_ports>
   </transport_descriptor></transport_descriptors>
   <participant profile_name="plain" is_default_profile="true"><rtps>
+    <participantID>{participant_id}</participantID>
     <userTransports><transport_id>plain</transport_id></userTransports>
     <useBuiltinTransports>false</useBuiltinTransports>
     {peers}
@@ -258,7 +265,7 @@ def test_tls_link_carries_the_sensor_topic_encrypted_and_admits_only_the_ca_s_ho
             "hub": ("pub", tls_profile(good.issue("hub"), hub_port, participant_id=0, **ids)),
             "s1": ("sub", tls_profile(good.issue("s1"), s1_port, to_hub, participant_id=1, **ids)),
             "rogue_ca": ("sub", tls_profile(other.issue("s9"), rogue_port, to_hub, participant_id=2, **ids)),
-            "no_cert": ("sub", tls_profile_plain(plain_port, hub_port)),
+            "no_cert": ("sub", tls_profile_plain(plain_port, hub_port, int(dom), 3)),
         }, seconds=15.0, dom=dom)  # fmt: skip
     finally:
         wire = capture.close()
@@ -269,12 +276,12 @@ def test_tls_link_carries_the_sensor_topic_encrypted_and_admits_only_the_ca_s_ho
     assert capture.frames > 50 and len(wire) > 20_000, (capture.frames, len(wire))
     assert wire.count(marker) == 0 and b"bridge/raw/S1" not in wire
     # the control: the same capture sees the samples of a plain-TCP pair in the clear
-    capture = Capture({c_pub, c_sub})
+    capture, dom = Capture({c_pub, c_sub}), domain()
     try:
         control = _participants(tmp_path, {
-            "c_pub": ("pub", tls_profile_plain(c_pub, None)),
-            "c_sub": ("sub", tls_profile_plain(c_sub, c_pub)),
-        }, seconds=15.0)  # fmt: skip
+            "c_pub": ("pub", tls_profile_plain(c_pub, None, int(dom), 0)),
+            "c_sub": ("sub", tls_profile_plain(c_sub, c_pub, int(dom), 1)),
+        }, seconds=15.0, dom=dom)  # fmt: skip
     finally:
         clear = capture.close()
     assert control["c_sub"]["received"] >= 5, control

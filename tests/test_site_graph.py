@@ -57,13 +57,19 @@ def test_a_fortnight_of_weather_through_the_graph(tmp_path):
     assert r.returncode == 0, r.stdout + r.stderr + locator_log[-3000:]
     alerts = [Alert.from_json(a) for a in json.loads(out.read_text())]
     # No alert while the bridge is healthy (the weather moves M1 by ≈ 0.2 % a day here, ten
-    # times its scatter); the scour is alerted, at the pier only, and its depth within 0.5 m.
+    # times its scatter); the scour is alerted and no other support is ever named: an alert names
+    # the pier alone, or (early, while M6 has barely moved) says the location is undetermined
+    # between candidates that hold the pier. The pier is named within a day of the scour
+    # starting, its depth within 0.5 m.
     assert alerts, r.stdout + locator_log[-3000:]
     assert min(a.pass_id for a in alerts) >= first_scoured, alerts
-    assert {tuple(a.supports) for a in alerts} == {("pier",)}, alerts
-    first = min(alerts, key=lambda a: a.pass_id)
-    assert first.pass_id <= first_scoured + 3  # within a day of the scour starting (3 passes a day)
+    named = [a for a in alerts if a.supports]
+    assert {tuple(a.supports) for a in named} == {("pier",)}, alerts
     for a in alerts:
+        assert a.supports or any("pier" in c for c in a.candidates), a
+    first = min(named, key=lambda a: a.pass_id)
+    assert first.pass_id <= first_scoured + 3  # within a day of the scour starting (3 passes a day)
+    for a in named:
         truth = scenario.passes[a.pass_id].scour.pier
         assert abs(a.depths_m["pier"] - truth) <= 0.5, (a, truth)
 
