@@ -575,6 +575,8 @@ def run_graph(options: RunOptions, on_alert: Any = None, on_event: Any = None) -
     try:
         supervisor.start(lambda n: monitor.wait_for_recorder(n, supervisor.t0))
         _watch(scenario, supervisor, monitor, result, timeout_s, on_event)
+        if options.foxglove is not None and not result.timed_out and not supervisor.failed:
+            _let_live_views_show(monitor)
     except (KeyboardInterrupt, ExternalShutdownException):
         result.interrupted = True
     finally:
@@ -644,6 +646,18 @@ ALERT_WAIT_S = 10.0
 """How long the last alerts may trail the last modal estimates: a sample lost on the wire is
 only repaired after its writer's next heartbeat (Fast DDS: 3 s), and under load the foxglove
 bridge's traffic made that happen to the alert (the run ended 0.5 s after the modes, alert-less)."""
+
+
+LIVE_VIEW_FLUSH_S = 2.0
+"""With a live view (``--foxglove``), the graph stays up this long after the last alert: the
+bridge gets the alerts by DDS as the monitor does, and must still send them to its clients (a run
+that stopped as soon as the monitor had the alert closed the WebSocket before the client got it)."""
+
+
+def _let_live_views_show(monitor: Monitor) -> None:
+    t_end = time.monotonic() + LIVE_VIEW_FLUSH_S
+    while time.monotonic() < t_end:
+        monitor.spin(0.05)
 
 
 def _wait_for_alerts(monitor: Monitor, result: RunResult) -> None:
