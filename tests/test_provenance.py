@@ -36,3 +36,18 @@ def test_a_bad_role_or_a_corrupt_ledger_is_one_clear_error(tmp_path):
     bad.write_text("{not json")
     with pytest.raises(ValueError, match="not a seed ledger"):
         provenance.read(bad)
+
+
+def test_no_committed_report_calls_a_seed_fresh_that_the_ledger_shows_used_before():
+    """A report's "fresh seed N" or "never used before" must agree with the ledger: no other tool
+    used N before the report (on an earlier day, or at all where the report names no date)."""
+    import re
+
+    uses = provenance.read(provenance.ROOT / "docs" / "seeds.json")
+    for report in sorted((provenance.ROOT / "docs").rglob("report.md")):
+        text = report.read_text()
+        assert "not used before" not in text and "never used before" not in text, report
+        for m in re.finditer(r"fresh seed (\d+)", text):
+            rel = str(report.relative_to(provenance.ROOT).parent)
+            others = [u for u in uses if u.seed == int(m[1]) and rel not in u.tool]
+            assert not others, (report, m[0], others)
