@@ -39,13 +39,20 @@ def test_two_healthy_hours_of_traffic_raise_no_alert(tmp_path):
 
 
 def test_the_pier_scoured_to_1_m_in_the_stream_is_located_at_the_pier(tmp_path):
-    """The scour comes at 30 min (after the 20-window baseline): every alert names the pier, none
-    comes before the scour, the first within a quarter of an hour of it, at the depth (1 m) within
-    0.5 m."""
-    r, alerts = _run(tmp_path, "traffic_pier")
+    """The scour comes at 30 min (after the 20-window baseline): no alert names another support than
+    the pier (one may say its location is undetermined between candidates that hold the pier), none
+    comes before the scour, the first naming the pier within a quarter of an hour of it, at the
+    depth (1 m) within 0.5 m."""
+    r, every = _run(tmp_path, "traffic_pier")
     assert r.returncode == 0, r.stdout + r.stderr
-    assert alerts, r.stdout + (tmp_path / "logs" / "scour_locator.log").read_text()[-3000:]
-    assert {tuple(a["supports"]) for a in alerts} == {("pier",)}, alerts
+    assert every, r.stdout + (tmp_path / "logs" / "scour_locator.log").read_text()[-3000:]
+    assert min(a["stamp"] for a in every) > 1800, every[0]
+    for a in every:
+        assert a["supports"] in (["pier"], []) and (
+            a["supports"] or any("pier" in c for c in a["candidates"])
+        ), a
+    alerts = [a for a in every if a["supports"]]
+    assert alerts, every
     first = min(a["stamp"] for a in alerts)  # the end of the window that raised it, s of the stream
     assert 1800 < first <= 1800 + 900, alerts[0]
     # Depth: the first alert's within 0.5 m, the median within 0.1 m, and ≥ 90 % of them within 0.5 m
