@@ -123,17 +123,6 @@ class ShiftModel:
         return float(np.interp(shift_percent, s[order], d[order]))
 
 
-def _chi2(
-    model: ShiftModel, depths: tuple[float, float, float], obs: dict[str, Observation], model_error: float
-) -> float:
-    pred = model.shifts(depths)
-    total = 0.0
-    for mode, o in obs.items():
-        sigma2 = o.sigma_percent**2 + (model_error * pred[mode]) ** 2
-        total += (o.shift_percent - pred[mode]) ** 2 / sigma2
-    return total
-
-
 def invert(
     models: ShiftModel | Sequence[ShiftModel],
     obs: dict[str, Observation],

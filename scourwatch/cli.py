@@ -727,7 +727,8 @@ def _add_study(sub: Any) -> None:
         type=float,
         default=None,
         metavar="LOG10",
-        help="name a support set only at 10^LOG10 to 1 against its best rival (default: the locator's, 2)",
+        help="name a support set only at 10^LOG10 to 1 against its best rival (default: the locator's"
+        " location_log10_odds, 1)",
     )
     p.add_argument(
         "--decide",
