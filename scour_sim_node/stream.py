@@ -29,7 +29,7 @@ from scour_sim_node.config import ConfigError, SimulationConfig
 from scour_sim_node.fleet import VehicleModel
 from scour_sim_node.integrate import DirectStepper, Scheme
 from scour_sim_node.road import RoadProfile
-from scour_sim_node.vbi import ABS_TOL_M, TINY, BridgeDynamics, _interp, bridge_dynamics
+from scour_sim_node.vbi import ABS_TOL_M, TINY, BridgeDynamics, bridge_dynamics, road_height_at
 
 Array = NDArray[np.float64]
 
@@ -326,7 +326,7 @@ def _stream_steps(motion, road_args, bridge, vehicles, state, vbi, max_axles, ou
             xf = x_at_zero[k] + speed[k] * t1
             for a in range(aoff[k], aoff[k + 1]):
                 x = xf + offsets[a]
-                road[a] = _interp(road_x0, road_dx, road_h, x)
+                road[a] = road_height_at(road_x0, road_dx, road_h, x)
                 on_deck[a] = (x >= 0.0) and (x <= deck_len)
                 if on_deck[a]:
                     veh_on[k] = True

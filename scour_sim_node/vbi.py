@@ -442,7 +442,7 @@ def _slice(b: PassBlock, i: int, j: int, start: int) -> PassBlock:
 
 
 @numba.njit(cache=True)
-def _interp(x0: float, dx: float, h: Array, x: float) -> float:
+def road_height_at(x0: float, dx: float, h: Array, x: float) -> float:
     s = (x - x0) / dx
     if s <= 0.0:
         return h[0]
@@ -509,7 +509,7 @@ def _run_steps(motion, road_args, bridge, truck, state, vbi, out):  # type: igno
         for i in range(2):
             x = x_front + offsets[i]
             out_ax[j, i] = x
-            road[i] = _interp(road_x0, road_dx, road_h, x)
+            road[i] = road_height_at(road_x0, road_dx, road_h, x)
             on[i] = (x >= 0.0) and (x <= deck_len)
             if on[i]:
                 any_on = True

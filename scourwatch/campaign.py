@@ -21,11 +21,8 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-import multiprocessing
-import os
 import time
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -54,7 +51,7 @@ from scour_sim_node.site import SPIN_UP_DAYS, SiteConfig, Weather, simulate_weat
 from scour_sim_node.site import thermometer_readings as read_thermometers
 from scour_sim_node.thermometer import ThermometerSpec
 from scour_sim_node.vbi import Pass
-from scourwatch.study import _one_blas_thread
+from scourwatch import parallel
 from sensor_nodes.physics import SensorNoise, SensorSpec
 
 FS = 1000.0
@@ -257,7 +254,7 @@ def departure_library(
         )
         for _ in range(config.library_passes)
     ]
-    _LIBRARIES[key] = _map(_departure, specs, workers, scheduler)
+    _LIBRARIES[key] = parallel.map_list(_departure, specs, workers, scheduler)
     return _LIBRARIES[key]
 
 
@@ -341,46 +338,6 @@ def _identify_day(args: DayTask) -> list[WindowOutcome]:
             res.error = f"{type(exc).__name__}: {exc}"
         out.append(res)
     return out
-
-
-def _map(
-    fn: Callable[[Any], Any],
-    args: list[Any],
-    workers: int | None,
-    scheduler: str | None = None,
-    done: Callable[[int], None] | None = None,
-) -> list[Any]:
-    """``fn`` over ``args`` in order: in this process, in forked workers, or on a Dask scheduler
-    (the study's 'cluster' extra); ``done(k)`` hears each result as it arrives (in order)."""
-    tick = done or (lambda _: None)
-    if scheduler:
-        try:
-            from distributed import Client
-        except ImportError:
-            raise RuntimeError(
-                "--scheduler needs the 'cluster' extra: pip install 'scourwatch[cluster]'"
-            ) from None
-        with Client(scheduler, timeout="30s") as client:
-            futures = client.map(fn, args, pure=False)
-            out = []
-            for k, f in enumerate(futures):
-                out.append(f.result())
-                tick(k + 1)
-            return out
-    n = min(workers or os.cpu_count() or 1, len(args))
-    if n <= 1:
-        out = []
-        for k, a in enumerate(args):
-            out.append(fn(a))
-            tick(k + 1)
-        return out
-    ctx = multiprocessing.get_context("fork")
-    with ProcessPoolExecutor(max_workers=n, mp_context=ctx, initializer=_one_blas_thread) as pool:
-        out = []
-        for k, r in enumerate(pool.map(fn, args, chunksize=1)):
-            out.append(r)
-            tick(k + 1)
-        return out
 
 
 # -- the thermometers -------------------------------------------------------------------------
@@ -586,7 +543,9 @@ def _identify(
         by_day.setdefault(math.floor(j.t_days), []).append(j)
     args = [(js, config.noise_density_ug, reference_hz, library) for js in by_day.values()]
     t0 = time.perf_counter()
-    parts = _map(identify_day, args, workers, scheduler, lambda k: _tick(say, what, k, len(args), t0))
+    parts = parallel.map_list(
+        identify_day, args, workers, scheduler, lambda k: _tick(say, what, k, len(args), t0)
+    )
     return [o for part in parts for o in part]
 
 

@@ -16,19 +16,18 @@ from __future__ import annotations
 
 import argparse
 import json
-import multiprocessing
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from scour_sim_node.site import SiteConfig
+from scourwatch import parallel
 from scourwatch.campaign import CampaignConfig, ScourEvent, results_json, run_campaign
 from scourwatch.provenance import code_version
-from scourwatch.study import _one_blas_thread, clopper_pearson
+from scourwatch.study import clopper_pearson
 
 ROOT = Path(__file__).resolve().parents[1]
 SITES = ("mild", "continental")
@@ -114,18 +113,15 @@ def run(configs: list[tuple[str, CampaignConfig]], out: Path, workers: int = 2) 
     if done:
         print(f"{len(done)} campaigns already in {out} (kept)", file=sys.stderr)
     t0 = time.perf_counter()
-    ctx = multiprocessing.get_context("fork")
-    # One BLAS thread per campaign: two campaigns with two threads each ran at half speed.
-    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_one_blas_thread) as pool:
-        for k, res in enumerate(pool.map(_run_one, todo, chunksize=1)):
-            done.append(res)
-            print(
-                f"[{k + 1}/{len(todo)}] {res['name']}: {res.get('error') or _line(res)}"
-                f" ({res['wall_s']:.0f} s,"
-                f" {time.perf_counter() - t0:.0f} s in all)",
-                file=sys.stderr,
-                flush=True,
-            )
+    for k, res in enumerate(parallel.imap(_run_one, todo, workers)):
+        done.append(res)
+        print(
+            f"[{k + 1}/{len(todo)}] {res['name']}: {res.get('error') or _line(res)}"
+            f" ({res['wall_s']:.0f} s,"
+            f" {time.perf_counter() - t0:.0f} s in all)",
+            file=sys.stderr,
+            flush=True,
+        )
     order = {n: i for i, (n, _) in enumerate(configs)}
     return sorted(done, key=lambda r: order.get(r["name"], 1 << 30))
 
@@ -164,7 +160,7 @@ def _line(res: dict[str, Any]) -> str:
     )
 
 
-def _detected(res: dict[str, Any]) -> tuple[bool, bool, float | None]:
+def detected(res: dict[str, Any]) -> tuple[bool, bool, float | None]:
     """(alerted within 7 days of 0.5 m — or of the thaw where suspended —, depth within 0.5 m, delay);
     an event told wrongly first (an unscoured support named before the scoured one) is not located."""
     if (
@@ -243,7 +239,7 @@ def write_report(
             rs = [r for r in events if r["name"].startswith(f"event_{season}_{support}_")]
             if not rs:
                 continue
-            det = [_detected(r) for r in rs]
+            det = [detected(r) for r in rs]
             k = sum(1 for a, _, _ in det if a)
             kd = sum(1 for _, b, _ in det if b)
             delays = [d for _, _, d in det if d is not None]

@@ -371,7 +371,12 @@ def _run_status(result: RunResult, log_dir: str) -> int:
         return 1
     if result.failed:
         print(
-            f"scourwatch run: node(s) failed: {', '.join(result.failed)} (logs in {log_dir})", file=sys.stderr
+            "scourwatch run: node(s) failed: "
+            + ", ".join(
+                f"{n} ({result.failed_why[n]})" if n in result.failed_why else n for n in result.failed
+            )
+            + f" (logs in {log_dir})",
+            file=sys.stderr,
         )
         return 1
     if result.timed_out:

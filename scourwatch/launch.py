@@ -54,6 +54,8 @@ class NodeProcess:
     """Monotonic time a restart is due (None: none pending)."""
     env: dict[str, str] = field(default_factory=dict)
     """This node's own environment over the run's (``--secure``: its TLS profile)."""
+    stopped: str = ""
+    """How the launcher stopped it: the signals sent and when it went (empty: it ended alone)."""
 
     @property
     def restartable(self) -> bool:
@@ -100,6 +102,8 @@ class RunResult:
     alerts: list[Alert] = field(default_factory=list)
     windows: dict[int, dict[str, Any]] = field(default_factory=dict)
     failed: list[str] = field(default_factory=list)
+    failed_why: dict[str, str] = field(default_factory=dict)
+    """Each failed node's exit status and how it was stopped (SIGINT … exited in 6.1 s)."""
     interrupted: bool = False
     timed_out: bool = False
     wall_s: float = 0.0
@@ -331,6 +335,8 @@ class Supervisor:
         self.nodes, self.env = nodes, env
         self.max_restarts, self.backoff_s = max_restarts, backoff_s
         self.failed: list[str] = []
+        self.why: dict[str, str] = {}
+        """Each failed node's exit status and how it was stopped."""
         self.restarts: list[dict[str, Any]] = []
         self.t0 = time.monotonic()
 
@@ -364,8 +370,17 @@ class Supervisor:
                         f"restart {n.restarts}/{self.max_restarts} in {delay:g} s"
                     )
                 else:
-                    self.failed.append(n.name)
+                    self._fail(n)
         return events
+
+    def _fail(self, n: NodeProcess) -> None:
+        self.failed.append(n.name)
+        last = n.tail(1)
+        self.why[n.name] = (
+            f"exit {n.returncode}"
+            + (f"; stopped by {n.stopped}" if n.stopped else "")
+            + (f"; its last line: {last}" if last else "")
+        )
 
     @property
     def locator_restarted(self) -> bool:
@@ -382,7 +397,7 @@ class Supervisor:
                 and n.name not in self.failed
                 and not interrupted
             ):
-                self.failed.append(n.name)
+                self._fail(n)
             if n.log:
                 n.log.close()
 
@@ -584,6 +599,7 @@ def run_graph(options: RunOptions, on_alert: Any = None, on_event: Any = None) -
         result.cpu_s = {n.name: cpu for n in nodes if (cpu := n.cpu_seconds()) is not None}
         supervisor.stop(result.interrupted)
         result.failed, result.restarts = supervisor.failed, supervisor.restarts
+        result.failed_why = supervisor.why
         monitor.close()
     if options.stats_dir is not None:
         result.stats = _read_stats(options.stats_dir)
@@ -619,10 +635,10 @@ def _watch(
                 n.name in ("scour_sim", "scour_replay") and n.returncode == 0 for n in supervisor.nodes
             )
             if _stream_done(result, producer_done):
-                _wait_for_alerts(monitor, result)
+                wait_for_alerts(monitor, result)
                 return
         elif len(result.windows) >= n_passes or result.lost_passes:
-            _wait_for_alerts(monitor, result)
+            wait_for_alerts(monitor, result)
             return
         if time.monotonic() - supervisor.t0 > timeout_s:
             result.timed_out = True
@@ -660,7 +676,7 @@ def _let_live_views_show(monitor: Monitor) -> None:
         monitor.spin(0.05)
 
 
-def _wait_for_alerts(monitor: Monitor, result: RunResult) -> None:
+def wait_for_alerts(monitor: Monitor, result: RunResult) -> None:
     """Until the locator's status says it has reported every pass heard and the monitor holds as
     many alerts as it published, or ``ALERT_WAIT_S`` (a restarted locator counts from zero)."""
     t_end = time.monotonic() + ALERT_WAIT_S
@@ -709,29 +725,38 @@ def _locator_baseline_files(params_file: Path | None, log_dir: Path) -> tuple[li
     return first, ["-p", f"baseline_file:={save}"]
 
 
-def _stop(nodes: list[NodeProcess], grace_s: float = 8.0) -> None:
+def _stop(nodes: list[NodeProcess], grace_s: float = 12.0) -> None:
     """SIGINT, then SIGTERM, then SIGKILL. The grace covers a node's exit path: up to 5 s waiting
-    for its last messages to be acknowledged (``ScourNode.on_shutdown``)."""
+    for its last messages to be acknowledged (``ScourNode.on_shutdown``; all 5 s when a reader has
+    crashed, as it stays matched until its lease ends), the interrupt's latency (≤ 0.5 s) and the
+    teardown (measured 1.4–3.4 s for a sensor on 2 cores: 12 s leaves room on a slower machine). Each node keeps how long
+    it took to go and what ended it (``stopped``), for the line that reports a failed node."""
     alive = [n for n in nodes if n.proc is not None and n.proc.poll() is None]
+    t0 = time.monotonic()
     for n in alive:
         assert n.proc is not None
         try:
             n.proc.send_signal(signal.SIGINT)
         except ProcessLookupError:
             pass
-    deadline = time.monotonic() + grace_s
-    for sig in (signal.SIGTERM, signal.SIGKILL):
-        for n in alive:
-            assert n.proc is not None
-            try:
-                n.proc.wait(timeout=max(0.0, deadline - time.monotonic()))
-            except subprocess.TimeoutExpired:
-                pass
-        alive = [n for n in alive if n.proc is not None and n.proc.poll() is None]
+        n.stopped = "SIGINT"
+    for sig, wait_s in ((signal.SIGTERM, grace_s), (signal.SIGKILL, 2.0)):
+        deadline = time.monotonic() + wait_s
+        while alive and time.monotonic() < deadline:
+            for n in [n for n in alive if n.returncode is not None]:
+                n.stopped += f" (exited in {time.monotonic() - t0:.1f} s)"
+                alive.remove(n)
+            time.sleep(0.05)
         for n in alive:
             assert n.proc is not None
             try:
                 os.killpg(n.proc.pid, sig)
             except ProcessLookupError:
                 pass
-        deadline = time.monotonic() + 2.0
+            n.stopped += f", {sig.name} after {time.monotonic() - t0:.1f} s"
+    for n in alive:
+        assert n.proc is not None
+        try:
+            n.proc.wait(timeout=2.0)
+        except subprocess.TimeoutExpired:
+            n.stopped += ", still running"

@@ -9,10 +9,8 @@ on a different sensor, within the launcher's restart budget).
 from __future__ import annotations
 
 import json
-import multiprocessing
 import time
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -23,6 +21,7 @@ import yaml
 from bridge_model.names import SENSOR_NAMES, SUPPORTS
 from msgs_schema import contract
 from msgs_schema.records import Alert
+from scourwatch import parallel
 from scourwatch.bag.rosbag2 import info as bag_info
 from scourwatch.launch import RunOptions, run_graph
 from sensor_nodes.faults import KINDS
@@ -284,12 +283,10 @@ def soak_sweep(
     out.mkdir(parents=True, exist_ok=True)
     jobs = [(s, passes, out, first_domain + k % 40, with_scour) for k, s in enumerate(seeds)]
     reports: dict[int, SoakReport] = {}
-    ctx = multiprocessing.get_context("fork")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-        for report in pool.map(_sweep_one, jobs):
-            reports[report.seed] = report
-            if progress is not None:
-                progress(report)
+    for report in parallel.imap(_sweep_one, jobs, workers, isolate=True):
+        reports[report.seed] = report
+        if progress is not None:
+            progress(report)
     ordered = [reports[s] for s in seeds]
     write_sweep_summary(ordered, out)
     return ordered

@@ -9,13 +9,11 @@ the same whichever runner did the work and in whichever order the passes finishe
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 import math
-import multiprocessing
-import os
 import time
 from collections.abc import Callable, Iterator
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -35,6 +33,7 @@ from locator_node.locate import PLAN, Locator, LocatorConfig
 from scour_sim_node.config import PassSpec
 from scour_sim_node.reference import reference_power
 from scour_sim_node.vbi import Pass
+from scourwatch import parallel
 from sensor_nodes.axle import AxleDetectorConfig, axle_departure
 from sensor_nodes.offline import sensor_windows
 from sensor_nodes.physics import SensorSpec
@@ -371,29 +370,14 @@ def design_frequencies_hz() -> dict[str, float]:
 
 
 # -- runners -------------------------------------------------------------------------------------
-def _one_blas_thread() -> None:
-    from threadpoolctl import threadpool_limits
-
-    threadpool_limits(1)
-
-
 Runner = Callable[[list[Job], bool], Iterator[JobResult]]
 
 
 def local_runner(workers: int | None = None) -> Runner:
+    """Jobs in this process or in forked one-BLAS-thread workers (``parallel.imap``)."""
+
     def run(jobs: list[Job], ssi: bool) -> Iterator[JobResult]:
-        n = workers or os.cpu_count() or 1
-        if n == 1:
-            for j in jobs:
-                yield run_job(j, ssi)
-            return
-        # Workers with one BLAS thread each: n processes × all-core BLAS pools spin against each
-        # other (measured 8 s a pass instead of 0.5 s on 2 cores).
-        ctx = multiprocessing.get_context("fork")
-        with ProcessPoolExecutor(max_workers=n, mp_context=ctx, initializer=_one_blas_thread) as pool:
-            futures = [pool.submit(run_job, j, ssi) for j in jobs]
-            for f in as_completed(futures):
-                yield f.result()
+        return parallel.imap(functools.partial(run_job, ssi=ssi), jobs, workers)
 
     return run
 
@@ -402,17 +386,7 @@ def dask_runner(address: str) -> Runner:
     """Jobs on a Dask distributed scheduler (optional 'cluster' extra)."""
 
     def run(jobs: list[Job], ssi: bool) -> Iterator[JobResult]:
-        try:
-            from distributed import Client
-            from distributed import as_completed as dask_completed
-        except ImportError:
-            raise RuntimeError(
-                "--scheduler needs the 'cluster' extra: pip install 'scourwatch[cluster]'"
-            ) from None
-        with Client(address, timeout="30s") as client:
-            futures = client.map(run_job, jobs, ssi=ssi, pure=False)
-            for f in dask_completed(futures):
-                yield f.result()
+        return parallel.imap(functools.partial(run_job, ssi=ssi), jobs, scheduler=address)
 
     return run
 
@@ -526,20 +500,9 @@ def decide(
     by_bridge: dict[int, list[JobResult]] = {}
     for r in results:
         by_bridge.setdefault(r.job.bridge, []).append(r)
-    parts = _map_forked(_decide_bridge, [(rs, config, method) for rs in by_bridge.values()], workers)
+    parts = parallel.map_list(_decide_bridge, [(rs, config, method) for rs in by_bridge.values()], workers)
     outcomes = [o for part in parts for o in part]
     return sorted(outcomes, key=lambda o: o.job.index)
-
-
-def _map_forked(fn: Callable[[Any], Any], args: list[Any], workers: int | None) -> list[Any]:
-    """``fn`` over ``args`` in forked processes with one BLAS thread each (in order), or in this
-    process when one worker would do."""
-    n = min(workers or os.cpu_count() or 1, len(args))
-    if n <= 1:
-        return [fn(a) for a in args]
-    ctx = multiprocessing.get_context("fork")
-    with ProcessPoolExecutor(max_workers=n, mp_context=ctx, initializer=_one_blas_thread) as pool:
-        return list(pool.map(fn, args))
 
 
 def _decide_bridge(args: tuple[list[JobResult], StudyConfig, str]) -> list[Outcome]:
@@ -788,7 +751,7 @@ def run_sweep(
         if progress:
             print(f"noise density {cfg.noise_density_ug:g} µg/√Hz", flush=True)
         runs.append(run_study(cfg, runner, progress=progress))
-    decided = _map_forked(_decide_point, list(zip(runs, configs, strict=True)), workers)
+    decided = parallel.map_list(_decide_point, list(zip(runs, configs, strict=True)), workers)
     return [SweepPoint(c.noise_density_ug, r, o) for c, r, o in zip(configs, runs, decided, strict=True)]
 
 

@@ -107,7 +107,7 @@ def test_site_file_missing_keys_is_a_usage_error(tmp_path: Path, capsys: pytest.
 
 
 def test_study_report_counts_detection_from_the_thaw_where_the_alarm_was_suspended(tmp_path: Path) -> None:
-    from scourwatch.campaign_study import _detected, write_report
+    from scourwatch.campaign_study import detected, write_report
 
     def event(name: str, delay: float, thaw: float | None, alerted: float, true: float) -> dict:
         return {
@@ -121,10 +121,10 @@ def test_study_report_counts_detection_from_the_thaw_where_the_alarm_was_suspend
     winter = event("event_winter_pier_1", 60.0, 1.5, 1.02, 1.0)  # found 1.5 d after the thaw
     late = event("event_winter_pier_2", 60.0, 9.0, 1.0, 1.0)
     wrong_depth = event("event_summer_pier_2", 0.0, None, 1.6, 0.9)
-    assert _detected(summer)[:2] == (True, True)
-    assert _detected(winter) == (True, True, 1.5)
-    assert _detected(late)[0] is False
-    assert _detected(wrong_depth)[:2] == (True, False)
+    assert detected(summer)[:2] == (True, True)
+    assert detected(winter) == (True, True, 1.5)
+    assert detected(late)[0] is False
+    assert detected(wrong_depth)[:2] == (True, False)
     text = write_report([summer, winter, late, wrong_depth], tmp_path, 1.0, {"healthy": [], "events": [1, 2]})
     assert "| summer | pier | 2 | **2/2** |" in text and "| winter | pier | 2 | **1/2** |" in text
     assert (tmp_path / "report.md").read_text() == text

@@ -5,7 +5,7 @@ import time
 
 from msgs_schema.records import Alert
 from scourwatch import launch
-from scourwatch.launch import RunResult, _wait_for_alerts
+from scourwatch.launch import RunResult, wait_for_alerts
 
 
 def alert(pass_id: int) -> Alert:
@@ -32,7 +32,7 @@ class LateWire:
 def test_an_alert_repaired_seconds_after_the_modes_is_kept():
     result = RunResult(windows={0: {}, 1: {}, 2: {}})
     t0 = time.monotonic()
-    _wait_for_alerts(LateWire(result, 3.2, (3, 1)), result)  # type: ignore[arg-type]
+    wait_for_alerts(LateWire(result, 3.2, (3, 1)), result)  # type: ignore[arg-type]
     waited = time.monotonic() - t0
     assert [a.pass_id for a in result.alerts] == [2]
     assert 3.2 <= waited < 3.2 + 3.0  # returned once the counts matched, not at ALERT_WAIT_S
@@ -41,10 +41,10 @@ def test_an_alert_repaired_seconds_after_the_modes_is_kept():
 def test_no_alert_reported_returns_at_once_and_a_silent_locator_is_given_up_on(monkeypatch):
     result = RunResult(windows={0: {}, 1: {}}, locator_counts=(2, 0))
     t0 = time.monotonic()
-    _wait_for_alerts(LateWire(result, 99.0, (2, 0)), result)  # type: ignore[arg-type]
+    wait_for_alerts(LateWire(result, 99.0, (2, 0)), result)  # type: ignore[arg-type]
     assert time.monotonic() - t0 < 0.5 and result.alerts == []
     monkeypatch.setattr(launch, "ALERT_WAIT_S", 0.6)
     result = RunResult(windows={0: {}, 1: {}}, locator_counts=(1, 0))  # the last pass's status lost
     t0 = time.monotonic()
-    _wait_for_alerts(LateWire(result, 99.0, (2, 0)), result)  # type: ignore[arg-type]
+    wait_for_alerts(LateWire(result, 99.0, (2, 0)), result)  # type: ignore[arg-type]
     assert 0.6 <= time.monotonic() - t0 < 1.5
