@@ -95,6 +95,18 @@ class ReadingPairs:
             del self.pending[t]
         return self.thermometers.conditions(time_days)
 
+    def window_conditions(self, t_start_s: float, max_age_s: float) -> tuple[Conditions | None, str]:
+        """The conditions at a window starting ``t_start_s`` (sim time, s), or why there are none
+        to decide it with (no reading yet, or the newest older than ``max_age_s``)."""
+        c = self.conditions(t_start_s / 86_400.0)
+        last = self.thermometers.last_time_days
+        if c is None or last is None:
+            return None, "no thermometer reading yet (the compensation needs /bridge/temperature/*)"
+        age_s = t_start_s - last * 86_400.0
+        if age_s > max_age_s:
+            return None, f"newest thermometer reading {age_s:.0f} s before the window (> {max_age_s:g} s)"
+        return c, ""
+
 
 @dataclass(frozen=True)
 class Conditions:

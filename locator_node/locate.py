@@ -326,6 +326,17 @@ class Locator:
         """Forget the run of alarming windows (the study's passes are independent bridges in time)."""
         self._alarm_run = 0
 
+    def warm(self) -> None:
+        """Each support's shift-versus-depth curves in every candidate model (a few seconds of
+        eigen-solves), before the first alarm; nothing while the baseline (and so the model) is
+        still being learnt."""
+        if self.learning():
+            return
+        for model in self.shift_models:
+            for support in SUPPORTS:
+                for mode in ("M1", "M4", "M5", "M6"):
+                    model.curve(support, mode)
+
     def learning(self) -> bool:
         return self.windows_learnt < self.config.baseline_passes
 

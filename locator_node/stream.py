@@ -215,3 +215,96 @@ def fill_from_recent(
                 continue
         out.append(est)
     return out, filled
+
+
+def remember_and_fill(
+    plan: Sequence[Any],
+    found: list[ModalEstimate | None],
+    recent: dict[tuple[str, str], tuple[float, ModalEstimate]],
+    t_s: float,
+) -> tuple[list[ModalEstimate | None], list[str]]:
+    """An M1 window starting at ``t_s``: its valid local estimates kept in ``recent`` (each ends
+    its own mode's window length in), then ``fill_from_recent``."""
+    for m, est in zip(plan, found, strict=True):
+        if m.mode in LOCAL_MODES and est is not None and est.valid:
+            recent[(m.mode, m.sensor)] = (t_s + m.window_s, est)
+    return fill_from_recent(plan, found, recent, t_s)
+
+
+def track_local(
+    locator: Any,
+    mode: str,
+    samples: Mapping[str, NDArray[np.float64]],
+    fs: float,
+    problems: list[str],
+    t_end_s: float,
+    recent: dict[tuple[str, str], tuple[float, ModalEstimate]],
+) -> tuple[list[tuple[str, ModalEstimate, float]], list[str]]:
+    """A local mode's own window (its sensors only, ending at ``t_end_s``): per sensor of the
+    ``locator``'s plan that tracks ``mode``, (sensor, estimate, shift % against the learnt baseline
+    where there is one, else the reference), and the problems of the sensors that gave no samples.
+    Each valid estimate is kept in ``recent`` for the M1 windows that miss it."""
+    ref = locator.learnt_hz or locator.reference_hz
+    found: dict[str, float] = {}
+    out: list[tuple[str, ModalEstimate, float]] = []
+    bad: list[str] = []
+    for m in locator.plan:
+        if m.mode != mode:
+            continue
+        if m.sensor not in samples:
+            bad += [p for p in problems if p.startswith(m.sensor)]
+            continue
+        est = locator.identify(m, samples[m.sensor], fs, found)
+        if est is None:
+            continue
+        if est.valid:
+            recent[(mode, m.sensor)] = (t_end_s, est)
+        shift = 100.0 * (est.frequency_hz / ref[mode] - 1.0) if mode in ref else 0.0
+        out.append((m.sensor, est, shift))
+    return out, bad
+
+
+class StreamFeed:
+    """A stream's side of the locator node: its windows, the stream's time origin (sim time of
+    sample 0, from the first block's stamp), the windows reported so far (each one's number on
+    /scour/modes) and every local mode's latest estimate. Blocks and episodes in, notes out."""
+
+    def __init__(self, sensors: tuple[str, ...], stuck_samples: int) -> None:
+        self.windows = StreamWindows(sensors, stuck_samples=stuck_samples)
+        self.t0: float | None = None
+        self.reports = 0
+        self.recent: dict[tuple[str, str], tuple[float, ModalEstimate]] = {}
+        """(mode, sensor) → (end of its latest local window, s; its estimate)."""
+
+    def add_block(
+        self, sensor: str, first_index: int, samples: NDArray[np.float64], fs: float, stamp_s: float
+    ) -> tuple[bool, list[str]]:
+        """(whether the block was taken, the notes it gave)."""
+        if self.t0 is None:
+            self.t0 = stamp_s - first_index / fs
+        n_notes = len(self.windows.notes)
+        try:
+            self.windows.add_block(sensor, first_index, samples, fs)
+        except ValueError as exc:
+            return False, [f"{sensor}: block not used: {exc}"]
+        return True, [f"stream: {note}" for note in self.windows.notes[n_notes:]]
+
+    def add_episodes(self, sensor: str, through_index: int, episodes: list[Episode], fs: float) -> list[str]:
+        try:
+            self.windows.add_episodes(sensor, through_index, episodes, fs)
+        except ValueError as exc:
+            return [f"{sensor}: episodes not used: {exc}"]
+        return []
+
+    def take(self, online: Sequence[str]) -> list[tuple[int, StreamWindow, str]]:
+        """Every window that became final, numbered, with why a cut one was not used ("")."""
+        fs = self.windows.fs or 1000.0
+        out = []
+        for w in self.windows.take(list(online)):
+            cut = ""
+            if not w.used:
+                s = (w.cut_at_s or 0.0) - w.start_index / fs
+                cut = f"{w.mode} window cut {s:.2f} s in (a vehicle came on; it needs {w.n / fs:g} s)"
+            out.append((self.reports, w, cut))
+            self.reports += 1
+        return out

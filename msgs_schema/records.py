@@ -222,3 +222,37 @@ class Episode:
     """Largest |x|/σ within the head (where an entry shows)."""
     tail_peak: float
     """Largest |x|/σ within the tail (where an exit shows)."""
+
+
+def episodes_of(msg: Any) -> list[Episode]:
+    """The episodes of a ``scour_msgs/Episodes`` message (its parallel arrays, one per field)."""
+    fields = (msg.start_index, msg.end_index, msg.date_index, msg.head_peak, msg.tail_peak)
+    return [
+        Episode(int(a), int(b), int(c), float(h), float(t)) for a, b, c, h, t in zip(*fields, strict=False)
+    ]
+
+
+def modes_msg(
+    msg_type: Any,
+    estimate_type: Any,
+    pass_id: int,
+    window_s: tuple[float, float],
+    stamp: Any,
+    ok: bool,
+    reason: str,
+    estimates: list[dict[str, Any]],
+) -> Any:
+    """A ``scour_msgs/ModalEstimates`` (``msg_type``) of the window ``window_s`` (start, end; sim
+    time, s) stamped ``stamp`` (a builtin Time: its end), each estimate a ``ModalEstimate``
+    (``estimate_type``) filled from a dict of its fields (sensor_id, mode, frequency_hz, …)."""
+    msg = msg_type()
+    msg.header.stamp = stamp
+    msg.pass_id = pass_id
+    msg.window_start_s, msg.window_end_s = window_s
+    msg.window_ok, msg.reason = ok, reason
+    for fields in estimates:
+        e = estimate_type()
+        for k, v in fields.items():
+            setattr(e, k, v)
+        msg.estimates.append(e)
+    return msg

@@ -729,8 +729,9 @@ def _stop(nodes: list[NodeProcess], grace_s: float = 12.0) -> None:
     """SIGINT, then SIGTERM, then SIGKILL. The grace covers a node's exit path: up to 5 s waiting
     for its last messages to be acknowledged (``ScourNode.on_shutdown``; all 5 s when a reader has
     crashed, as it stays matched until its lease ends), the interrupt's latency (≤ 0.5 s) and the
-    teardown (measured 1.4–3.4 s for a sensor on 2 cores: 12 s leaves room on a slower machine). Each node keeps how long
-    it took to go and what ended it (``stopped``), for the line that reports a failed node."""
+    teardown (measured 1.4–3.4 s for a sensor on 2 cores: 12 s leaves room on a slower machine).
+    Each node keeps how long it took to go and what ended it (``stopped``), for the line that
+    reports a failed node."""
     alive = [n for n in nodes if n.proc is not None and n.proc.poll() is None]
     t0 = time.monotonic()
     for n in alive:
