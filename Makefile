@@ -51,7 +51,7 @@ test-colcon: install
 lint: install
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
-	$(VENV)/bin/mypy bridge_model scour_sim_node sensor_nodes locator_node msgs_schema scour_ros scourwatch bench
+	$(VENV)/bin/mypy bridge_model scour_sim_node sensor_nodes locator_node msgs_schema scour_ros scourwatch bench tools
 
 demo: install
 	$(VENV)/bin/scourwatch modes --plot out/plots
@@ -109,11 +109,11 @@ study-sensors-accel: install
 # at 1, 10 and 25 µg/√Hz; windows per hour at 30–600 vehicles/h) → docs/traffic/report.md.
 .PHONY: study-traffic
 study-traffic: install
-	$(PY) -m scourwatch.traffic_study --out docs/traffic --densities 1 10 25
+	$(PY) -m scourwatch.studies.traffic_study --out docs/traffic --densities 1 10 25
 
 .PHONY: campaigns campaign-example
 campaigns: install
-	$(PY) -m scourwatch.campaign_study --out docs/campaign --runs out/campaigns
+	$(PY) -m scourwatch.studies.campaign_study --out docs/campaign --runs out/campaigns
 campaign-example: install
 	$(VENV)/bin/scourwatch campaign --site sites/continental.yaml --days 365 --start-day-of-year 120 --windows-per-day 4 \
 		--seed 211 --out docs/campaign/example

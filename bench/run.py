@@ -1,6 +1,6 @@
 """`make bench`: simulation speed, measured side by side in one run, written to docs/bench/results.json
 (committed, with the machine and the commit it ran at: the README's speed figures are generated
-from it, ``python -m scourwatch.docs``).
+from it, ``python -m tools.docs``).
 
 * scourwatch: one full pass (100 m approach, crossing, 32 s free vibration) at Δt = 1 ms on the
   full-order 861-DOF model with VBI on, best of several runs after a warm-up (JIT compile).
@@ -29,7 +29,7 @@ from bridge_model.config import BridgeConfig, ScourState
 from bridge_model.names import SENSOR_NAMES
 from scour_sim_node.config import PassSpec, SimulationConfig
 from scour_sim_node.vbi import Pass, bridge_dynamics
-from scourwatch.provenance import code_version
+from scourwatch.studies.provenance import code_version
 
 
 def machine() -> dict[str, Any]:
@@ -227,7 +227,7 @@ def bench_graph(speed_kmh: float = 30.0, n_passes: int = 8) -> dict[str, Any]:
     missing = _ros_missing()
     if missing is not None:
         return missing
-    from scourwatch.launch import RunOptions, run_graph
+    from scourwatch.graph.launch import RunOptions, run_graph
 
     tmp = Path(tempfile.mkdtemp(prefix="scourwatch-bench-"))
     scenario = tmp / "one_pass.yaml"
@@ -279,8 +279,8 @@ def bench_stream_graph(duration_s: float = 600.0, vehicles_per_hour: float = 300
         return missing
     from msgs_schema import contract
     from scourwatch.bag.rosbag2 import info as bag_info
-    from scourwatch.launch import RunOptions, run_graph
-    from scourwatch.soak import published_totals
+    from scourwatch.graph.launch import RunOptions, run_graph
+    from scourwatch.graph.soak import published_totals
 
     tmp = Path(tempfile.mkdtemp(prefix="scourwatch-bench-stream-"))
     scenario = tmp / "stream.yaml"
@@ -339,7 +339,7 @@ def bench_campaign(days: int, windows_per_day: int = 8) -> dict[str, Any]:
     """Issue 14's campaign on the continental site from 1 April (a winter inside): its cost per
     simulated day on every core, split into the departure library, identification and decisions."""
     from scour_sim_node.site import SiteConfig
-    from scourwatch.campaign import CampaignConfig, results_json, run_campaign
+    from scourwatch.studies.campaign import CampaignConfig, results_json, run_campaign
 
     cfg = CampaignConfig(
         SiteConfig.from_yaml(Path(__file__).resolve().parents[1] / "sites" / "continental.yaml"),

@@ -21,7 +21,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from scour_msgs.msg import ScourAlert
 
 from msgs_schema.signing import check, load_trusted
-from scourwatch.secure import trusted_signers_file
+from scourwatch.security.placement import trusted_signers_file
 
 LOCATIONS = {
     0: "none",

@@ -3,7 +3,7 @@
 The bridge itself is :mod:`bridge_model.config` (shared with the locator); this module holds what
 only the simulator knows: the vehicle, the road, how a pass is integrated, and the passes a
 scenario plays (:class:`World`, the world's part of a scenario file; the rest of the file — noise,
-faults, baseline — is read on the launcher's side, :mod:`scourwatch.scenario`).
+faults, baseline — is read on the launcher's side, :mod:`scourwatch.graph.scenario`).
 """
 
 from __future__ import annotations

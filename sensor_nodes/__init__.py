@@ -1,1 +1,2 @@
-"""Per-sensor nodes: measurement noise at a set SNR and vehicle-departure detection."""
+"""Per-sensor nodes: a real accelerometer's noise (µg/√Hz or an SNR), range, ADC and clock, and the
+vehicle's departure read from the signal."""

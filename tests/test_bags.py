@@ -27,7 +27,7 @@ from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from scour_sim_node.config import SimulationConfig
 from scour_sim_node.vbi import Pass
 from scourwatch.bag import rosbag2
-from scourwatch.scenario import Scenario
+from scourwatch.graph.scenario import Scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = Path(__file__).parent / "data"

@@ -10,8 +10,8 @@ import pytest
 
 from bridge_model.config import ConfigError
 from scour_sim_node.site import SiteConfig
-from scourwatch.campaign import CampaignConfig, ScourEvent, run_campaign, save
 from scourwatch.cli import main
+from scourwatch.studies.campaign import CampaignConfig, ScourEvent, run_campaign, save
 
 KEYS = (
     "days",
@@ -107,7 +107,7 @@ def test_site_file_missing_keys_is_a_usage_error(tmp_path: Path, capsys: pytest.
 
 
 def test_study_report_counts_detection_from_the_thaw_where_the_alarm_was_suspended(tmp_path: Path) -> None:
-    from scourwatch.campaign_study import detected, write_report
+    from scourwatch.studies.campaign_study import detected, write_report
 
     def event(name: str, delay: float, thaw: float | None, alerted: float, true: float) -> dict:
         return {

@@ -20,7 +20,7 @@ from locator_node.compensate import (
 )
 from locator_node.identify import ModalEstimate
 from locator_node.locate import PLAN, Locator, LocatorConfig
-from scourwatch.study import design_frequencies_hz
+from scourwatch.studies.study import design_frequencies_hz
 
 
 def test_thermometer_lag_and_frost_index_by_hand() -> None:

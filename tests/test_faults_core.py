@@ -10,7 +10,7 @@ from bridge_model.config import ConfigError
 from locator_node.buffer import SensorBuffer, WindowError
 from msgs_schema.params import ParamError, validate_params
 from msgs_schema.samples import longest_run, sample_problem
-from scourwatch.scenario import Scenario
+from scourwatch.graph.scenario import Scenario
 from sensor_nodes.faults import Fault, FaultPlan, OutBlock, parse_faults
 
 FS = 1000.0

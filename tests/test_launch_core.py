@@ -4,8 +4,8 @@ late the wire delivers it, and does not wait once it does."""
 import time
 
 from msgs_schema.records import Alert
-from scourwatch import launch
-from scourwatch.launch import RunResult, wait_for_alerts
+from scourwatch.graph import launch
+from scourwatch.graph.launch import RunResult, wait_for_alerts
 
 
 def alert(pass_id: int) -> Alert:

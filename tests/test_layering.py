@@ -29,11 +29,11 @@ ROS_ALLOWED = (
     "scour_sim_node.node",
     "sensor_nodes.node",
     "locator_node.node",
-    "scourwatch.launch",
+    "scourwatch.graph.launch",
     "scourwatch.bag.recorder",
     "scourwatch.bag.replay",
-    "scourwatch.echo",
-    "scourwatch.foxglove_bridge",
+    "scourwatch.live.echo",
+    "scourwatch.live.foxglove_bridge",
 )
 
 
@@ -125,3 +125,58 @@ def test_the_rules_can_fail() -> None:
         assert "locator_node.buffer" in _imports(src)
     finally:
         src.unlink()
+
+
+ROOMS = ("graph", "security", "studies", "live", "bag")
+"""``scourwatch``'s rooms; ``scourwatch.cli`` is the door that ties them together."""
+
+
+def _room(module: str) -> str | None:
+    parts = module.split(".")
+    return parts[1] if parts[0] == "scourwatch" and len(parts) > 1 else None
+
+
+def test_the_cli_imports_the_rooms_never_the_other_way() -> None:
+    bad = []
+    for name, path in _modules().items():
+        room = _room(name)
+        if room in (None, "cli", "__main__"):
+            continue
+        for imp in _imports(path):
+            if _room(imp) == "cli":
+                bad.append(f"{name} imports {imp}")
+            if room == "studies" and _room(imp) == "graph":
+                bad.append(f"{name} imports {imp} (a study never runs the graph's code)")
+    assert not bad, "\n".join(bad)
+
+
+def test_every_module_of_scourwatch_lives_in_a_room() -> None:
+    door = ("scourwatch", "scourwatch.__main__")
+    mine = [n for n in _modules() if n.split(".")[0] == "scourwatch" and n not in door]
+    loose = [n for n in mine if _room(n) not in (*ROOMS, "cli")]
+    assert not loose, loose
+
+
+def test_no_module_imports_another_modules_private_name() -> None:
+    bad = []
+    for name, path in [
+        *_modules().items(),
+        *((f"tests.{p.stem}", p) for p in (ROOT / "tests").rglob("*.py")),
+    ]:
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+                bad += [
+                    f"{name}: {node.module}.{a.name}" for a in node.names if a.name[:1] == "_" != a.name[:2]
+                ]
+    assert not bad, "\n".join(bad)
+
+
+def test_each_room_imports_alone() -> None:
+    import subprocess
+    import sys
+
+    for room in (*ROOMS, "cli"):
+        r = subprocess.run(
+            [sys.executable, "-c", f"import scourwatch.{room}"], capture_output=True, text=True
+        )
+        assert r.returncode == 0, r.stderr

@@ -13,8 +13,8 @@ from pathlib import Path
 
 import pytest
 
-from scourwatch.keys import KeyDir
-from scourwatch.tls_profile import tls_profile
+from scourwatch.security.keys import KeyDir
+from scourwatch.security.tls_profile import tls_profile
 from tests.needs import require
 from tests.netlab import Lab, payload, socket_bytes, unavailable
 from tests.test_graph import DATA, SCOURWATCH, domain, when_logged

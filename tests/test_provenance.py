@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 
-from scourwatch import provenance
+from scourwatch.studies import provenance
 
 
 def test_a_seed_is_fresh_until_a_run_is_entered_and_then_says_how_it_was_used(tmp_path):

@@ -1,13 +1,13 @@
 """Issue 16: the README's topic and parameter tables are the contract's and the parameter table's
-(regenerate with `python -m scourwatch.docs`)."""
+(regenerate with `python -m tools.docs`)."""
 
 from msgs_schema import contract, params
-from scourwatch.docs import README, param_table, render, topic_table
+from tools.docs import README, param_table, render, topic_table
 
 
 def test_readme_tables_are_generated_from_the_contract_and_the_parameter_table():
     text = README.read_text()
-    assert render(text) == text, "README tables drifted: run python -m scourwatch.docs"
+    assert render(text) == text, "README tables drifted: run python -m tools.docs"
 
 
 def test_the_tables_name_every_topic_and_parameter():
@@ -27,7 +27,7 @@ def test_the_committed_benchmark_lost_nothing_where_the_sim_outran_the_graph():
     more than any pace — and must show nothing lost, for passes and for a stream."""
     import json
 
-    from scourwatch.docs import BENCH_RESULTS
+    from tools.docs import BENCH_RESULTS
 
     bench = json.loads(BENCH_RESULTS.read_text())
     assert bench["graph_highest_lossless_pace_x"] is not None and bench["graph_blocks_lost"] == 0, bench[

@@ -21,8 +21,8 @@ from pathlib import Path
 
 import pytest
 
-from scourwatch.keys import KeyDir, KeysError, verify_peer
-from scourwatch.tls_profile import tls_profile
+from scourwatch.security.keys import KeyDir, KeysError, verify_peer
+from scourwatch.security.tls_profile import tls_profile
 from tests.needs import require
 from tests.test_graph import SCOURWATCH, domain
 
@@ -157,7 +157,7 @@ def tls_profile_plain(port: int, peer: int | None, domain_id: int = 0, participa
     ``participant_id`` of ``domain_id``; its peer, if any, is participant 0 (see ``tls_profile``:
     a peer listed without its discovery port is tried at ids 0–3 only, and ids are drawn host-wide,
     so in a full test session the control pair once never met)."""
-    from scourwatch.tls_profile import discovery_port
+    from scourwatch.security.tls_profile import discovery_port
 
     peers = (
         f"<builtin><initialPeersList><locator><tcpv4><address>127.0.0.1</address>"

@@ -14,7 +14,7 @@ from threadpoolctl import threadpool_limits
 from locator_node.locate import Locator, LocatorConfig
 from scour_sim_node.config import PassSpec
 from scour_sim_node.vbi import Pass
-from scourwatch.study import design_frequencies_hz
+from scourwatch.studies.study import design_frequencies_hz
 from sensor_nodes.offline import sensor_windows
 from sensor_nodes.physics import SensorSpec
 

@@ -8,7 +8,7 @@ import scipy.signal
 
 from bridge_model.config import ConfigError
 from msgs_schema.samples import sample_problem
-from scourwatch.scenario import Scenario
+from scourwatch.graph.scenario import Scenario
 from sensor_nodes.physics import UG, Accelerometer, SampleClock, SensorSpec, digitise, noise_psd
 
 FW = 1000.0

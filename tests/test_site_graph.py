@@ -24,7 +24,7 @@ from rosbags.typesys import Stores, get_typestore
 
 from msgs_schema.records import Alert
 from scour_sim_node.site import site_readings
-from scourwatch.scenario import Scenario
+from scourwatch.graph.scenario import Scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 FORTNIGHT = ROOT / "scenarios" / "fortnight.yaml"

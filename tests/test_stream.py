@@ -220,7 +220,7 @@ def test_traffic_refuses_bad_input() -> None:
 def test_a_traffic_scenario_says_what_is_wrong(tmp_path, doc, needle) -> None:
     import yaml
 
-    from scourwatch.scenario import Scenario
+    from scourwatch.graph.scenario import Scenario
 
     path = tmp_path / "s.yaml"
     path.write_text(yaml.safe_dump(doc))
@@ -234,7 +234,7 @@ def test_the_shipped_traffic_scenarios_read_and_round_trip(tmp_path) -> None:
     ``to_dict`` writes a file that reads back to the same scenario."""
     import yaml
 
-    from scourwatch.scenario import Scenario
+    from scourwatch.graph.scenario import Scenario
 
     root = Path(__file__).resolve().parent.parent / "scenarios"
     healthy, pier = (Scenario.from_yaml(root / f"{n}.yaml") for n in ("traffic", "traffic_pier"))
@@ -254,8 +254,8 @@ def test_a_stream_s_locator_gets_the_stream_alarm_unless_the_params_file_says_ot
     2 windows in a row (locator_node.stream), a pass scenario's keeps the node defaults, and a
     params file's own values win."""
     from locator_node.stream import STREAM_FALSE_ALARM_RATE, STREAM_PERSIST
-    from scourwatch.launch import node_commands
-    from scourwatch.scenario import Scenario
+    from scourwatch.graph.launch import node_commands
+    from scourwatch.graph.scenario import Scenario
 
     root = Path(__file__).resolve().parent.parent / "scenarios"
     stream = Scenario.from_yaml(root / "traffic.yaml")

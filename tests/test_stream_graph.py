@@ -39,7 +39,7 @@ def test_a_stream_runs_through_the_graph_without_pass_boundaries(tmp_path):
     that truth); cut windows are reported as such and never used; windows per hour per mode on
     /diagnostics; the bag read by rosbags to its end."""
     from scour_sim_node.traffic import vehicles
-    from scourwatch.scenario import Scenario
+    from scourwatch.graph.scenario import Scenario
 
     bag = tmp_path / "bag"
     r, alerts = run(tmp_path, "graph_stream.yaml", "--bag", str(bag), timeout=600)

@@ -7,7 +7,15 @@ import sys
 import numpy as np
 import pytest
 
-from scourwatch.study import StudyConfig, dask_runner, decide, draw_jobs, local_runner, run_study, summary
+from scourwatch.studies.study import (
+    StudyConfig,
+    dask_runner,
+    decide,
+    draw_jobs,
+    local_runner,
+    run_study,
+    summary,
+)
 
 
 def test_draws_are_seeded_and_cover_the_grid():

@@ -103,7 +103,7 @@ def test_study_worst_healthy_m6_window_is_not_misread():
     from locator_node.locate import PLAN, Locator, LocatorConfig
     from scour_sim_node.config import PassSpec
     from scour_sim_node.vbi import Pass
-    from scourwatch.study import design_frequencies_hz
+    from scourwatch.studies.study import design_frequencies_hz
     from sensor_nodes.offline import sensor_windows
 
     p = Pass(PassSpec(77.13, "C", 472163426, mass_factor=0.82))
@@ -231,7 +231,7 @@ def _taught_locator(sigma: dict[str, float], n: int = 6, seed: int = 4):
     frequencies, each with the relative σ of ``sigma`` (per mode)."""
     from locator_node.identify import ModalEstimate
     from locator_node.locate import PLAN, Locator, LocatorConfig
-    from scourwatch.study import design_frequencies_hz
+    from scourwatch.studies.study import design_frequencies_hz
 
     ref = design_frequencies_hz()
     loc = Locator(ref, LocatorConfig(baseline_passes=n))
@@ -360,7 +360,7 @@ def test_a_target_that_too_few_passes_cannot_decide_is_not_reported_as_missed():
     """Issue 16: `make study PASSES=20` said "no" for 0.5 m located 2/3 (≥ 95 % wanted): three
     passes cannot tell. A miss whose 95 % interval holds the target is 'too few to tell'; a miss
     that the passes do establish is still 'no'."""
-    from scourwatch.study import verdicts
+    from scourwatch.studies.study import verdicts
 
     summ = {
         "located_per_depth": {"0.5": {"rate": 2 / 3, "n": 3}, "1": {"rate": 0.5, "n": 100}},

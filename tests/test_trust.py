@@ -17,8 +17,8 @@ import yaml
 from msgs_schema import identity, signing
 from msgs_schema.records import Alert
 from scour_ros.runtime import seconds_to_stamp
-from scourwatch.keys import KeyDir
-from scourwatch.secure import Placement, node_params
+from scourwatch.security.keys import KeyDir
+from scourwatch.security.placement import Placement, node_params
 from tests.test_graph import SCOURWATCH, domain, env, when_logged
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -94,7 +94,7 @@ def test_each_node_gets_its_hosts_keys_and_a_bad_placement_is_refused(tmp_path, 
 def test_echo_prints_an_unsigned_or_forged_alert_as_untrusted_never_as_scour():
     from scour_msgs.msg import ScourAlert
 
-    from scourwatch.echo import alert_document
+    from scourwatch.live.echo import alert_document
     from tests.forge_alert import fake
 
     key = signing.new_key()

@@ -2,7 +2,7 @@
 
 import io
 
-from scourwatch.progress import LineProgress, progress
+from scourwatch.studies.progress import LineProgress, progress
 
 
 def test_progress_into_a_file_is_ten_lines_without_carriage_returns():
@@ -32,7 +32,7 @@ def test_the_live_spectrum_finds_a_sinusoid_at_its_frequency_and_amplitude():
     """Issue 16: the Foxglove bridge's per-sensor spectra (Hann window, amplitude-corrected)."""
     import numpy as np
 
-    from scourwatch.spectrum import amplitude_spectrum
+    from scourwatch.live.spectrum import amplitude_spectrum
 
     fs = 1000.0
     t = np.arange(int(8 * fs)) / fs

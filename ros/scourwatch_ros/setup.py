@@ -32,7 +32,7 @@ setup(
             "scour_locator = locator_node.node:main",
             "scour_record = scourwatch.bag.recorder:main",
             "scour_replay = scourwatch.bag.replay:main",
-            "scour_foxglove = scourwatch.foxglove_bridge:main",
+            "scour_foxglove = scourwatch.live.foxglove_bridge:main",
             "scourwatch = scourwatch.cli:main",
         ]
     },

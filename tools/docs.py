@@ -1,6 +1,6 @@
 """The README's topic and parameter tables, generated from the one contract and parameter table.
 
-``python -m scourwatch.docs`` rewrites them in place between their markers; a test fails when the
+``python -m tools.docs`` rewrites them in place between their markers; a test fails when the
 README has drifted from ``msgs_schema.contract`` or ``msgs_schema.params``.
 """
 
@@ -13,7 +13,7 @@ from pathlib import Path
 from msgs_schema import contract, params
 
 README = Path(__file__).resolve().parents[1] / "README.md"
-MARK = "<!-- generated: {name} (python -m scourwatch.docs) -->"
+MARK = "<!-- generated: {name} (python -m tools.docs) -->"
 END = "<!-- end: {name} -->"
 
 
@@ -145,12 +145,46 @@ def bench_block() -> str:
     return "\n".join(lines)
 
 
+LAYOUT_PACKAGES = (
+    "bridge_model", "bridge_model/fem", "scour_sim_node", "sensor_nodes", "locator_node", "msgs_schema",
+    "scour_ros", "scourwatch", "scourwatch/cli", "scourwatch/graph", "scourwatch/security",
+    "scourwatch/studies", "scourwatch/live", "scourwatch/bag", "bench", "tools",
+)  # fmt: skip
+
+
+def _summary(path: Path) -> str:
+    """The first sentence of a module's or package's docstring (one line)."""
+    import ast
+
+    doc = ast.get_docstring(ast.parse(path.read_text())) or ""
+    first = " ".join(doc.split("\n\n", 1)[0].split())
+    return re.split(r"(?<=[a-z)])\. ", first, maxsplit=1)[0].rstrip(".")
+
+
+def layout_block() -> str:
+    """The repository's layout: each package's purpose (its docstring) and its modules."""
+    import textwrap
+
+    root, pad = README.parent, " " * 21
+    out = ["```"]
+    for pkg in LAYOUT_PACKAGES:
+        d = root / pkg
+        mods = sorted(p.name for p in d.glob("*.py") if p.name not in ("__init__.py", "__main__.py"))
+        init = d / "__init__.py" if (d / "__init__.py").exists() else d / mods[0]
+        what = _summary(init).replace("``", "")
+        out += textwrap.wrap(what, 110, initial_indent=f"{pkg + '/':<21}", subsequent_indent=pad)
+        out += textwrap.wrap(" · ".join(mods), 110, initial_indent=pad, subsequent_indent=pad)
+    out.append("```")
+    return "\n".join(out)
+
+
 TABLES = {
     "topics": topic_table,
     "parameters": param_table,
     "study": study_block,
     "sensors": sensor_block,
     "bench": bench_block,
+    "layout": layout_block,
 }
 
 

@@ -51,7 +51,7 @@ from scour_sim_node.site import SPIN_UP_DAYS, SiteConfig, Weather, simulate_weat
 from scour_sim_node.site import thermometer_readings as read_thermometers
 from scour_sim_node.thermometer import ThermometerSpec
 from scour_sim_node.vbi import Pass
-from scourwatch import parallel
+from scourwatch.studies import parallel
 from sensor_nodes.physics import SensorNoise, SensorSpec
 
 FS = 1000.0

@@ -88,7 +88,7 @@ def record(seeds: Iterable[int], role: str, tool: str, path: Path | None = None)
     new = [Use(int(s), role, tool, code_version(), today) for s in seeds]
     path.parent.mkdir(parents=True, exist_ok=True)
     about = "Every seed a study, sweep, campaign, soak, traffic run or benchmark was made on"
-    about += " (scourwatch.provenance): a seed is fresh only if it is not listed here."
+    about += " (scourwatch.studies.provenance): a seed is fresh only if it is not listed here."
     if path.exists():
         about = json.loads(path.read_text()).get("about", about)
     doc = {"about": about, "uses": [asdict(u) for u in [*uses, *new]]}

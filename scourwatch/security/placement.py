@@ -36,7 +36,7 @@ def local_signer() -> Path:
     d = local_keys_dir()
     key_path, signers = d / "alert.key", d / "alert_signers.json"
     if not key_path.exists():
-        from scourwatch.keys import write_private_key
+        from scourwatch.security.keys import write_private_key
 
         key = signing.new_key()
         tmp = d / "alert.key.tmp"
@@ -190,9 +190,9 @@ def participant_env(profile: Path) -> dict[str, str]:
 
 def write_profiles(placement: Placement, plan: list[Slot], out_dir: Path) -> dict[str, dict[str, str]]:
     """One Fast DDS TLS profile per participant in ``out_dir`` (paths to the keys, never the keys);
-    each lists as peers the participants before it (``scourwatch.tls_profile``: one side per pair).
+    each lists as peers the participants before it (``scourwatch.security.tls_profile``: one side per pair).
     Returns each participant's environment; ``plan.json`` says who listens where."""
-    from scourwatch.tls_profile import tls_profile
+    from scourwatch.security.tls_profile import tls_profile
 
     out_dir.mkdir(parents=True, exist_ok=True)
     envs = {}
@@ -232,7 +232,7 @@ def joiner_env(host_dir: Path, plan_file: Path, port: int | None = None) -> dict
     as a participant of ``host_dir``'s host: a TLS profile listing every participant of the run's
     ``plan.json`` as a peer, on ``port`` (default: the one after the plan's last), and the
     network's trusted signers."""
-    from scourwatch.tls_profile import tls_profile
+    from scourwatch.security.tls_profile import tls_profile
 
     try:
         plan = json.loads(Path(plan_file).read_text())

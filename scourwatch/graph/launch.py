@@ -26,8 +26,8 @@ from msgs_schema import contract, signing
 from msgs_schema.records import Alert
 from scour_ros.runtime import localhost_defaults, qos_profile
 from scour_sim_node.config import SimulationConfig
-from scourwatch.scenario import Scenario
-from scourwatch.secure import (
+from scourwatch.graph.scenario import Scenario
+from scourwatch.security.placement import (
     MONITOR,
     Placement,
     monitor_signers,
@@ -155,7 +155,7 @@ def _entry_point(name: str) -> list[str]:
         "scour-locator": "locator_node.node",
         "scour-record": "scourwatch.bag.recorder",
         "scour-replay": "scourwatch.bag.replay",
-        "scour-foxglove": "scourwatch.foxglove_bridge",
+        "scour-foxglove": "scourwatch.live.foxglove_bridge",
     }
     if name == "scour-axle":  # a second entry point of sensor_nodes.node
         return [
@@ -546,7 +546,7 @@ def by_hand_script(options: RunOptions) -> str:
 def by_hand_commands(options: RunOptions) -> list[tuple[str, list[str]]]:
     """What ``build_nodes`` would start, as commands a person types (programs by name, from the
     venv's PATH), consumers first: every producer waits for its readers anyway."""
-    from scourwatch.scenario import Scenario
+    from scourwatch.graph.scenario import Scenario
 
     processes = build_nodes(options, Scenario.from_yaml(options.scenario_path))
     names = {str(Path(sys.executable).parent / p): p for p in _PROGRAMS}

@@ -12,8 +12,8 @@ import numpy as np
 
 from bridge_model.names import SUPPORTS
 from locator_node.locate import PLAN
-from scourwatch.provenance import code_version
-from scourwatch.study import (
+from scourwatch.studies.provenance import code_version
+from scourwatch.studies.study import (
     FIG13_MODES,
     LOCATIONS,
     JobResult,

@@ -21,9 +21,9 @@ import yaml
 from bridge_model.names import SENSOR_NAMES, SUPPORTS
 from msgs_schema import contract
 from msgs_schema.records import Alert
-from scourwatch import parallel
 from scourwatch.bag.rosbag2 import info as bag_info
-from scourwatch.launch import RunOptions, run_graph
+from scourwatch.graph.launch import RunOptions, run_graph
+from scourwatch.studies import parallel
 from sensor_nodes.faults import KINDS
 
 SENSORS = SENSOR_NAMES

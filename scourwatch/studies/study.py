@@ -33,7 +33,7 @@ from locator_node.locate import PLAN, Locator, LocatorConfig
 from scour_sim_node.config import PassSpec
 from scour_sim_node.reference import reference_power
 from scour_sim_node.vbi import Pass
-from scourwatch import parallel
+from scourwatch.studies import parallel
 from sensor_nodes.axle import AxleDetectorConfig, axle_departure
 from sensor_nodes.offline import sensor_windows
 from sensor_nodes.physics import SensorSpec
@@ -82,7 +82,7 @@ class StudyConfig:
     continuous_depths_m: tuple[float, float] = (0.25, 5.0)
     seeds_line: str = ""
     """The report's seed sentence, from the seed ledger as it stood before this run
-    (``scourwatch.provenance.freshness``; empty: not checked)."""
+    (``scourwatch.studies.provenance.freshness``; empty: not checked)."""
     healthy_share: float = 0.3
     """'random' mode: share of the test passes drawn healthy (the others spread over the scoured
     locations), so false alarms are measured on ≥ 300 of 1000."""
@@ -397,7 +397,7 @@ def run_study(config: StudyConfig, runner: Runner | None = None, progress: bool 
     Two phases, as on a real bridge: the baseline passes (searched with the learning bands), then
     the test passes, each identified in the bands its bridge's baseline learnt.
     """
-    from scourwatch.progress import progress as bar_for
+    from scourwatch.studies.progress import progress as bar_for
 
     jobs = draw_jobs(config)
     runner = runner or local_runner()

@@ -12,8 +12,8 @@ import numpy as np
 from locator_node.baseline import Baseline
 from locator_node.compensate import LAGS_H, MODELS
 from locator_node.locate import PLAN
-from scourwatch.campaign import TEST_PLAN_KEYS
-from scourwatch.provenance import code_version
+from scourwatch.studies.campaign import TEST_PLAN_KEYS
+from scourwatch.studies.provenance import code_version
 
 CHART_KEYS = ("S2/M1", "S1/M4", "S3/M5", "S4/M6")
 

@@ -27,7 +27,7 @@ from msgs_schema import contract, params
 from scour_ros.node_base import ScourNode
 from scour_ros.runtime import qos_profile, spin_node
 from scourwatch.bag.schema import full_definition
-from scourwatch.spectrum import amplitude_spectrum
+from scourwatch.live.spectrum import amplitude_spectrum
 
 SPECTRUM_S = 8.0
 """Length of signal each live spectrum is taken over, s."""

@@ -1,0 +1,5 @@
+import sys
+
+from scourwatch.cli.main import main
+
+sys.exit(main())

@@ -1,0 +1,273 @@
+"""``run`` and ``soak``: the whole node graph on a scenario."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shlex
+import sys
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from scourwatch.cli.common import UsageError, domain_of, event_printer
+from scourwatch.studies.progress import progress
+
+if TYPE_CHECKING:
+    from scourwatch.graph.launch import RunOptions, RunResult
+    from scourwatch.security.placement import Placement
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from scourwatch.graph.launch import run_graph
+    from scourwatch.graph.scenario import Scenario
+
+    scenario = Scenario.from_yaml(args.scenario)  # validated before anything starts
+    options = _run_options(args)
+    if args.print_commands:
+        from scourwatch.graph.launch import by_hand_script
+
+        print(by_hand_script(options))
+        return 0
+    traffic = scenario.world.traffic
+    what = (
+        f"traffic stream of {traffic.duration_s:g} s, baseline {scenario.baseline_passes} M1 windows"
+        if traffic is not None
+        else f"{len(scenario.passes)} passes, baseline {scenario.baseline_passes}"
+    )
+    print(f"scourwatch run: {what}, domain {args.domain_id}, logs in {args.log_dir}", flush=True)
+    try:
+        result = run_graph(
+            options, on_alert=lambda a: print(a.text(), flush=True), on_event=event_printer("run")
+        )
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    if options.bag is not None:
+        print(f"bag: {options.bag}")
+    if args.alerts_json:
+        Path(args.alerts_json).write_text(json.dumps([a.to_json() for a in result.alerts], indent=1))
+    bad = [p for p, w in sorted(result.windows.items()) if not w["ok"]]
+    if result.interrupted:
+        return run_status(result, args.log_dir)
+    if traffic is not None:
+        st = result.stream_status
+        rates = ", ".join(
+            f"{k[len('windows_per_hour_') :]} {v}" for k, v in st.items() if k.startswith("windows_per_hour_")
+        )
+        print(
+            f"done in {result.wall_s:.1f} s: stream told to {result.stream_told_s:.0f} s of "
+            f"{traffic.duration_s:g} s, {st.get('windows_used_M1', '0')} M1 windows decided, "
+            f"usable windows per hour: {rates or 'none'}; {len(result.alerts)} alert(s)"
+            + (f", {len(result.restarts)} restart(s)" if result.restarts else "")
+        )
+        return run_status(result, args.log_dir)
+    print(
+        f"done in {result.wall_s:.1f} s: {len(result.windows)}/{len(scenario.passes)} passes processed, "
+        f"{len(result.alerts)} alert(s)"
+        + (f", windows not used: {bad}" if bad else "")
+        + (f", {len(result.restarts)} restart(s)" if result.restarts else "")
+        + (f", lost to a restart: {result.lost_passes}" if result.lost_passes else "")
+    )
+    return run_status(result, args.log_dir)
+
+
+def _run_options(args: argparse.Namespace) -> RunOptions:
+    """``scourwatch run``'s flags checked (a clear error before anything starts) into RunOptions."""
+    from msgs_schema.params import validate_params_file
+    from scourwatch.bag.rosbag2 import info as bag_info
+    from scourwatch.graph.launch import RunOptions
+
+    params = Path(args.params) if args.params else None
+    if params is not None and not params.is_file():
+        raise UsageError(f"--params {params}: no such file")
+    if params is not None:
+        validate_params_file(params)  # before anything starts: no node dies of it, no partial bag
+    domain_of(args, 42)
+    if not 0 <= args.max_restarts <= 100:
+        raise UsageError(f"--max-restarts {args.max_restarts}: must be 0–100")
+    bag = Path(args.bag) if args.bag else None
+    if bag is not None and bag.exists() and any(bag.iterdir()):
+        raise UsageError(f"--bag {bag}: exists and is not empty (choose another bag name)")
+    replay = Path(args.replay) if args.replay else None
+    if replay is not None:
+        bag_info(replay)  # a clear error now rather than a failed node later
+    wrappers = {}
+    for item in args.wrap or []:
+        name, sep, prefix = item.partition("=")
+        if not sep or not name or not prefix.strip():
+            raise UsageError(f"--wrap {item!r}: expected NODE=COMMAND, e.g. scour_sensor_S1='ssh host1'")
+        wrappers[name] = shlex.split(prefix)
+    return RunOptions(
+        Path(args.scenario), params, args.domain_id, Path(args.log_dir),
+        Path(args.stats_dir) if args.stats_dir else None, args.timeout, bag=bag, replay=replay,
+        rate=args.rate, max_restarts=args.max_restarts, wrappers=wrappers,
+        foxglove=_host_port(args.foxglove) if args.foxglove else None, secure=_placement(args),
+    )  # fmt: skip
+
+
+def _placement(args: argparse.Namespace) -> Placement | None:
+    """``--secure KEYDIR`` with ``--on NODE=HOST`` and ``--as HOST`` (None without --secure)."""
+    from scourwatch.security.placement import Placement
+
+    if not args.secure:
+        if args.on or args.as_host:
+            raise UsageError("--on and --as need --secure KEYDIR")
+        return None
+    hosts = {}
+    for item in args.on or []:
+        node, sep, host = item.partition("=")
+        if not sep or not node or not host:
+            raise UsageError(f"--on {item!r}: expected NODE=HOST, e.g. scour_sensor_S1=s1")
+        hosts[node] = host
+    return Placement(Path(args.secure), args.as_host or "hub", hosts)
+
+
+def _host_port(text: str) -> tuple[str, int]:
+    """``HOST:PORT``, ``HOST`` or ``:PORT`` (defaults 127.0.0.1 and 8765), checked."""
+    host, sep, port = text.rpartition(":") if ":" in text else (text, "", "")
+    host = host or "127.0.0.1"
+    try:
+        number = int(port) if sep and port else 8765
+    except ValueError:
+        raise UsageError(f"--foxglove {text}: port {port!r} is not a number") from None
+    if not 0 <= number <= 65535:
+        raise UsageError(f"--foxglove {text}: port must be 0–65535")
+    return host, number
+
+
+def run_status(result: RunResult, log_dir: str) -> int:
+    """The exit status of a run, with a line on stderr saying why when it is not 0."""
+    if result.interrupted:
+        print("scourwatch run: interrupted; every node stopped", file=sys.stderr)
+        return 130
+    if result.recording_error:
+        print(f"scourwatch run: the recording stopped early: {result.recording_error}", file=sys.stderr)
+        return 1
+    if result.failed:
+        print(
+            "scourwatch run: node(s) failed: "
+            + ", ".join(
+                f"{n} ({result.failed_why[n]})" if n in result.failed_why else n for n in result.failed
+            )
+            + f" (logs in {log_dir})",
+            file=sys.stderr,
+        )
+        return 1
+    if result.timed_out:
+        print(f"scourwatch run: timed out with {len(result.windows)} passes processed", file=sys.stderr)
+        return 1
+    return 0
+
+
+def cmd_soak(args: argparse.Namespace) -> int:
+    """A seeded random-fault soak (or, with --seeds, many), checked: no false alarm, every crash
+    restarted, every published message in the bag; with --scour, the scour located in time."""
+    from scourwatch.graph.soak import parse_seeds, run_soak, scour_event, soak_scenario
+
+    domain_of(args, 43)
+    out = Path(args.out)
+    if out.exists() and any(out.iterdir()):
+        raise UsageError(f"--out {out}: exists and is not empty")
+    try:
+        seeds = parse_seeds(args.seeds) if args.seeds else [args.seed]
+        for s in seeds:
+            soak_scenario(args.passes, s, scour=scour_event(args.passes, s) if args.scour else None)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    if args.workers < 1:
+        raise UsageError("--workers must be ≥ 1")
+    if args.seeds:
+        return _soak_sweep(args, seeds, out)
+    scour = scour_event(args.passes, args.seed) if args.scour else None
+    doc = soak_scenario(args.passes, args.seed, scour=scour)
+    crashes = sum(f["kind"] == "crash" for f in doc["faults"])
+    print(
+        f"scourwatch soak: {len(doc['passes'])} passes, {len(doc['faults'])} faults "
+        f"({crashes} crashes), seed {args.seed}"
+        + (f", {scour['depth_m']:g} m at {scour['support']} from pass {scour['from_pass']}" if scour else "")
+        + f", in {out}",
+        flush=True,
+    )
+    report = run_soak(
+        args.passes, args.seed, out, args.domain_id, on_event=event_printer("soak"), scour=scour
+    )
+    print(
+        f"done in {report.wall_s:.1f} s: {len(report.alerts)} alert(s), {len(report.restarts)} restart(s), "
+        f"{len(report.windows_not_used)} window(s) not used, {report.messages_in_bag} messages in the bag"
+    )
+    for p in report.problems:
+        print(f"scourwatch soak: FAIL: {p}", file=sys.stderr)
+    return 1 if report.problems else 0
+
+
+def _soak_sweep(args: argparse.Namespace, seeds: list[int], out: Path) -> int:
+    from scourwatch.graph.soak import soak_sweep
+
+    print(f"scourwatch soak: {len(seeds)} seeds × {args.passes} passes, {args.workers} worker(s), in {out}")
+    with progress(len(seeds), "soaks", "soaks") as bar:
+
+        def on_soak(r: Any) -> None:
+            bar.update(1)
+            if r.problems:
+                bar.write(f"seed {r.seed}: FAIL: {'; '.join(r.problems)}")
+
+        reports = soak_sweep(seeds, args.passes, out, args.workers, args.scour, progress=on_soak)
+    failed = [r.seed for r in reports if r.problems]
+    print(f"{len(reports) - len(failed)}/{len(reports)} soaks passed; wrote {out / 'summary.md'}")
+    return 1 if failed else 0
+
+
+def add_run(sub: Any) -> None:
+    p = sub.add_parser("run", help="run the whole ROS 2 node graph on a scenario")
+    p.add_argument("--scenario", required=True, metavar="FILE", help="scenario YAML (scenarios/default.yaml)")
+    p.add_argument("--alerts-json", metavar="OUT", help="write the alerts as a JSON list")
+    p.add_argument("--params", metavar="FILE", help="ROS parameters YAML for the nodes (config/params.yaml)")
+    p.add_argument(
+        "--wrap", action="append", metavar="NODE=COMMAND",
+        help="start NODE under COMMAND (another host: 'ssh h1 env …', a namespace: 'ip netns exec h1')",
+    )  # fmt: skip
+    p.add_argument(
+        "--secure", metavar="KEYDIR",
+        help="run as hosts of the network in KEYDIR (scourwatch keys): signed alerts, host identities"
+        " checked against the CA and CRL by the locator",
+    )  # fmt: skip
+    p.add_argument(
+        "--on", action="append", metavar="NODE=HOST",
+        help="--secure: NODE runs as HOST of the key directory (with --wrap to start it there)",
+    )  # fmt: skip
+    p.add_argument("--as", dest="as_host", metavar="HOST", help="--secure: the host of the other nodes (hub)")
+    p.add_argument(
+        "--max-restarts", type=int, default=3, metavar="N",
+        help="restart a sensor or the locator that dies up to N times (back-off 0.5 s × 2^attempt)",
+    )  # fmt: skip
+    p.add_argument(
+        "--domain-id", type=int, help="DDS domain (default: $ROS_DOMAIN_ID, else 42); DDS stays on localhost"
+    )
+    p.add_argument(
+        "--print-commands", action="store_true",
+        help="print the shell commands that start each node by hand (same seeds, same result) and exit",
+    )  # fmt: skip
+    p.add_argument("--log-dir", default="out/logs", help="where each node's log goes (default out/logs)")
+    p.add_argument("--stats-dir", help="nodes write their message counts here")
+    p.add_argument("--timeout", type=float, help="give up after this many seconds")
+    p.add_argument("--bag", metavar="DIR", help="record every topic to this rosbag2 (MCAP) folder")
+    p.add_argument("--replay", metavar="BAG", help="feed the raw sensor topics of BAG instead of simulating")
+    p.add_argument("--rate", type=float, default=1.0, help="replay time scale (with --replay; 0 = flat out)")
+    p.add_argument(
+        "--foxglove", nargs="?", const="127.0.0.1:8765", metavar="HOST:PORT",
+        help="serve the topics live to Foxglove's WebSocket (default 127.0.0.1:8765; loopback unless told)",
+    )  # fmt: skip
+    p.set_defaults(func=cmd_run)
+
+
+def add_soak(sub: Any) -> None:
+    p = sub.add_parser("soak", help="seeded random sensor faults on a healthy bridge, checked end to end")
+    p.add_argument("--passes", type=int, default=20)
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument(
+        "--seeds", metavar="A-B", help="a sweep: many seeds (e.g. 1-50 or 3,7,23), a summary table"
+    )
+    p.add_argument("--scour", action="store_true", help="scour appears half-way (support by seed, 0.5–2 m)")
+    p.add_argument("--workers", type=int, default=1, help="soaks run at once in a sweep (default 1)")
+    p.add_argument("--out", default="out/soak", help="scenario, logs, stats, bag and soak.json go here")
+    p.add_argument("--domain-id", type=int, help="DDS domain (default: $ROS_DOMAIN_ID, else 43)")
+    p.set_defaults(func=cmd_soak)

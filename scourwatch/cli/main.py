@@ -1,0 +1,57 @@
+"""The parser and ``main``: every command group adds its subcommands; user errors are caught here
+once (one line, exit 2)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable, Sequence
+
+from bridge_model.config import ConfigError
+from msgs_schema.params import ParamError
+from scourwatch.bag.rosbag2 import BagError
+from scourwatch.cli.bag import add_bag, add_plot
+from scourwatch.cli.common import EXIT_USAGE, Parser, UsageError
+from scourwatch.cli.graph import add_run, add_soak
+from scourwatch.cli.keys import add_keys
+from scourwatch.cli.model import add_modes, add_simulate
+from scourwatch.cli.ros_tools import add_ros_tools
+from scourwatch.cli.studies import add_campaign, add_study
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = Parser(prog="scourwatch", description="Locate bridge scour from vehicle-induced vibration.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
+    add_modes(sub)
+    add_simulate(sub)
+    add_run(sub)
+    add_soak(sub)
+    add_bag(sub)
+    add_study(sub)
+    add_campaign(sub)
+    add_plot(sub)
+    add_ros_tools(sub)
+    add_keys(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    Parser.argv = list(sys.argv[1:] if argv is None else argv)
+    try:
+        args = parser.parse_args(argv)
+        func: Callable[[argparse.Namespace], int] = args.func
+        return func(args)
+    except UsageError as exc:
+        print(f"{exc.prog}: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except (ConfigError, BagError, ParamError) as exc:
+        print(f"scourwatch: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("scourwatch: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

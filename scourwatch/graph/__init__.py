@@ -1,0 +1,1 @@
+"""Running the node graph: scenarios, the node commands, the supervisor and its monitor, soaks."""

@@ -1,0 +1,1 @@
+"""Live tools: echo of the topics, the Foxglove bridge, spectra."""

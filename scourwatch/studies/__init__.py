@@ -1,0 +1,1 @@
+"""Studies, campaigns and the traffic study: their runs, statistics, reports and provenance."""
