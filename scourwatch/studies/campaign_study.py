@@ -29,7 +29,7 @@ from scourwatch.studies.campaign import CampaignConfig, ScourEvent, results_json
 from scourwatch.studies.provenance import code_version
 from scourwatch.studies.study import clopper_pearson
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SITES = ("mild", "continental")
 SEASONS = {
     # start day of year, campaign days, event start (campaign day), windows a day

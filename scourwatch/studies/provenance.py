@@ -18,7 +18,7 @@ from collections.abc import Iterable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 LEDGER = Path(os.environ.get("SCOURWATCH_SEED_LEDGER", ROOT / "docs" / "seeds.json"))
 """The committed ledger ($SCOURWATCH_SEED_LEDGER moves it: tests write their own)."""
 ROLES = ("tuning", "report", "test", "bench")
