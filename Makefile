@@ -109,11 +109,11 @@ study-sensors-accel: install
 # at 1, 10 and 25 µg/√Hz; windows per hour at 30–600 vehicles/h) → docs/traffic/report.md.
 .PHONY: study-traffic
 study-traffic: install
-	$(PY) -m scourwatch.studies.traffic_study --out docs/traffic --densities 1 10 25
+	$(PY) -m scourwatch traffic --out docs/traffic --densities 1 10 25
 
 .PHONY: campaigns campaign-example
 campaigns: install
-	$(PY) -m scourwatch.studies.campaign_study --out docs/campaign --runs out/campaigns
+	$(PY) -m scourwatch campaigns --out docs/campaign --runs out/campaigns
 campaign-example: install
 	$(VENV)/bin/scourwatch campaign --site sites/continental.yaml --days 365 --start-day-of-year 120 --windows-per-day 4 \
 		--seed 211 --out docs/campaign/example

@@ -227,7 +227,8 @@ def bench_graph(speed_kmh: float = 30.0, n_passes: int = 8) -> dict[str, Any]:
     missing = _ros_missing()
     if missing is not None:
         return missing
-    from scourwatch.graph.launch import RunOptions, run_graph
+    from scourwatch.graph.launch import run_graph
+    from scourwatch.graph.nodes import RunOptions
 
     tmp = Path(tempfile.mkdtemp(prefix="scourwatch-bench-"))
     scenario = tmp / "one_pass.yaml"
@@ -279,7 +280,8 @@ def bench_stream_graph(duration_s: float = 600.0, vehicles_per_hour: float = 300
         return missing
     from msgs_schema import contract
     from scourwatch.bag.rosbag2 import info as bag_info
-    from scourwatch.graph.launch import RunOptions, run_graph
+    from scourwatch.graph.launch import run_graph
+    from scourwatch.graph.nodes import RunOptions
     from scourwatch.graph.soak import published_totals
 
     tmp = Path(tempfile.mkdtemp(prefix="scourwatch-bench-stream-"))
@@ -339,7 +341,8 @@ def bench_campaign(days: int, windows_per_day: int = 8) -> dict[str, Any]:
     """Issue 14's campaign on the continental site from 1 April (a winter inside): its cost per
     simulated day on every core, split into the departure library, identification and decisions."""
     from scour_sim_node.site import SiteConfig
-    from scourwatch.studies.campaign import CampaignConfig, results_json, run_campaign
+    from scourwatch.studies.campaign import CampaignConfig, run_campaign
+    from scourwatch.studies.campaign_results import results_json
 
     cfg = CampaignConfig(
         SiteConfig.from_yaml(Path(__file__).resolve().parents[1] / "sites" / "continental.yaml"),
@@ -458,6 +461,16 @@ def main() -> int:
     }
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(json.dumps(results, indent=2))
+    print_vbi(results)
+    print_graph_and_studies(results)
+    print(f"wrote {args.out}")
+    return 0
+
+
+def print_vbi(results: dict[str, Any]) -> None:
+    """The VBI passes against OpenSeesPy, as a table."""
+    rows, crossing, ops = results["vbi_passes"], results["vbi_crossing_only"], results["opensees"]
+    main_row = rows[0]
 
     print(f"{'run':<34}{'sim s':>8}{'wall s':>9}{'× real time':>13}{'µs/step':>10}{'VBI it.':>9}")
     for r in rows:
@@ -480,6 +493,12 @@ def main() -> int:
     else:
         print(f"OpenSeesPy: {ops.get('reason', ops)}")
     print(f"setup per scour state (assembly + full eigen + operators): {main_row['setup_s']:.3f} s")
+
+
+def print_graph_and_studies(results: dict[str, Any]) -> None:
+    """The graph, the campaign and the streams, a line each."""
+    graph, campaign = results["graph"], results["campaign"]
+    stream, stream_graph = results["stream"], results["stream_graph"]
     if graph.get("realtime_factor"):
         cpu = ", ".join(f"{k} {v:.1f} s" for k, v in graph["cpu_s_per_node"].items())  # type: ignore[union-attr]
         print(
@@ -515,8 +534,6 @@ def main() -> int:
         )
     elif not stream_graph.get("skipped"):
         print(f"stream through the graph: not measured ({stream_graph})")
-    print(f"wrote {args.out}")
-    return 0
 
 
 if __name__ == "__main__":

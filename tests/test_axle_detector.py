@@ -11,7 +11,7 @@ from locator_node.buffer import window_start
 from msgs_schema.contract import AXLE_ENTRY, AXLE_EXIT
 from scour_sim_node.config import PassSpec
 from scour_sim_node.vbi import Pass
-from scourwatch.graph.launch import node_commands
+from scourwatch.graph.nodes import node_commands
 from scourwatch.graph.scenario import Scenario
 from sensor_nodes.axle import AxleCounter, AxleDetectorConfig, Crossing, axle_departure
 

@@ -11,7 +11,8 @@ import pytest
 from bridge_model.config import ConfigError
 from scour_sim_node.site import SiteConfig
 from scourwatch.cli import main
-from scourwatch.studies.campaign import CampaignConfig, ScourEvent, run_campaign, save
+from scourwatch.studies.campaign import CampaignConfig, ScourEvent, run_campaign
+from scourwatch.studies.campaign_results import save
 
 KEYS = (
     "days",

@@ -5,7 +5,8 @@ import time
 
 from msgs_schema.records import Alert
 from scourwatch.graph import launch
-from scourwatch.graph.launch import RunResult, wait_for_alerts
+from scourwatch.graph.launch import wait_for_alerts
+from scourwatch.graph.monitor import RunResult
 
 
 def alert(pass_id: int) -> Alert:

@@ -30,6 +30,8 @@ ROS_ALLOWED = (
     "sensor_nodes.node",
     "locator_node.node",
     "scourwatch.graph.launch",
+    "scourwatch.graph.monitor",
+    "scourwatch.graph.nodes",
     "scourwatch.bag.recorder",
     "scourwatch.bag.replay",
     "scourwatch.live.echo",

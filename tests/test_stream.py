@@ -254,7 +254,7 @@ def test_a_stream_s_locator_gets_the_stream_alarm_unless_the_params_file_says_ot
     2 windows in a row (locator_node.stream), a pass scenario's keeps the node defaults, and a
     params file's own values win."""
     from locator_node.stream import STREAM_FALSE_ALARM_RATE, STREAM_PERSIST
-    from scourwatch.graph.launch import node_commands
+    from scourwatch.graph.nodes import node_commands
     from scourwatch.graph.scenario import Scenario
 
     root = Path(__file__).resolve().parent.parent / "scenarios"

@@ -7,15 +7,9 @@ import sys
 import numpy as np
 import pytest
 
-from scourwatch.studies.study import (
-    StudyConfig,
-    dask_runner,
-    decide,
-    draw_jobs,
-    local_runner,
-    run_study,
-    summary,
-)
+from scourwatch.studies.decisions import decide
+from scourwatch.studies.stats import summary
+from scourwatch.studies.study import StudyConfig, dask_runner, draw_jobs, local_runner, run_study
 
 
 def test_draws_are_seeded_and_cover_the_grid():

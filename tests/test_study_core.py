@@ -360,7 +360,7 @@ def test_a_target_that_too_few_passes_cannot_decide_is_not_reported_as_missed():
     """Issue 16: `make study PASSES=20` said "no" for 0.5 m located 2/3 (≥ 95 % wanted): three
     passes cannot tell. A miss whose 95 % interval holds the target is 'too few to tell'; a miss
     that the passes do establish is still 'no'."""
-    from scourwatch.studies.study import verdicts
+    from scourwatch.studies.stats import verdicts
 
     summ = {
         "located_per_depth": {"0.5": {"rate": 2 / 3, "n": 3}, "1": {"rate": 0.5, "n": 100}},

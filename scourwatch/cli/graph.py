@@ -13,7 +13,8 @@ from scourwatch.cli.common import UsageError, domain_of, event_printer
 from scourwatch.studies.progress import progress
 
 if TYPE_CHECKING:
-    from scourwatch.graph.launch import RunOptions, RunResult
+    from scourwatch.graph.monitor import RunResult
+    from scourwatch.graph.nodes import RunOptions
     from scourwatch.security.placement import Placement
 
 
@@ -24,7 +25,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     scenario = Scenario.from_yaml(args.scenario)  # validated before anything starts
     options = _run_options(args)
     if args.print_commands:
-        from scourwatch.graph.launch import by_hand_script
+        from scourwatch.graph.nodes import by_hand_script
 
         print(by_hand_script(options))
         return 0
@@ -74,7 +75,7 @@ def _run_options(args: argparse.Namespace) -> RunOptions:
     """``scourwatch run``'s flags checked (a clear error before anything starts) into RunOptions."""
     from msgs_schema.params import validate_params_file
     from scourwatch.bag.rosbag2 import info as bag_info
-    from scourwatch.graph.launch import RunOptions
+    from scourwatch.graph.nodes import RunOptions
 
     params = Path(args.params) if args.params else None
     if params is not None and not params.is_file():

@@ -16,7 +16,7 @@ from scourwatch.cli.graph import add_run, add_soak
 from scourwatch.cli.keys import add_keys
 from scourwatch.cli.model import add_modes, add_simulate
 from scourwatch.cli.ros_tools import add_ros_tools
-from scourwatch.cli.studies import add_campaign, add_study
+from scourwatch.cli.studies import add_campaign, add_campaigns, add_study, add_traffic
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -29,6 +29,8 @@ def build_parser() -> argparse.ArgumentParser:
     add_bag(sub)
     add_study(sub)
     add_campaign(sub)
+    add_campaigns(sub)
+    add_traffic(sub)
     add_plot(sub)
     add_ros_tools(sub)
     add_keys(sub)

@@ -61,7 +61,7 @@ def cmd_topics(args: argparse.Namespace) -> int:
 
 def cmd_env(args: argparse.Namespace) -> int:
     """The exports that keep a user's own rclpy process on this host, as the graph's nodes are."""
-    from scourwatch.graph.launch import export_lines, shell_exports
+    from scourwatch.graph.nodes import export_lines, shell_exports
 
     if args.secure:
         from scourwatch.security.placement import joiner_env

@@ -16,14 +16,8 @@ from scourwatch.cli.common import EXIT_USAGE, Parser, UsageError, ledger_line
 
 def cmd_study(args: argparse.Namespace) -> int:
 
-    from scourwatch.studies.study import (
-        StudyConfig,
-        dask_runner,
-        decide,
-        local_runner,
-        run_study,
-        save_results,
-    )
+    from scourwatch.studies.decisions import decide
+    from scourwatch.studies.study import StudyConfig, dask_runner, local_runner, run_study, save_results
     from scourwatch.studies.study_report import write_report
 
     if args.passes < 1 or args.baseline_passes < 2:
@@ -139,8 +133,9 @@ def _study_sweep(
 ) -> int:
     """``scourwatch study --noise-density A B …``: the same passes at each density."""
 
-    from scourwatch.studies.study import run_sweep, save_results
+    from scourwatch.studies.study import save_results
     from scourwatch.studies.study_report import write_sweep_report
+    from scourwatch.studies.sweep import run_sweep
 
     try:
         points = run_sweep(config, densities, runner, progress=not args.quiet, workers=args.workers)
@@ -244,8 +239,9 @@ def add_study(sub: Any) -> None:
 
 def cmd_campaign(args: argparse.Namespace) -> int:
     from scour_sim_node.site import SiteConfig
-    from scourwatch.studies.campaign import CampaignConfig, ScourEvent, run_campaign, save
+    from scourwatch.studies.campaign import CampaignConfig, ScourEvent, run_campaign
     from scourwatch.studies.campaign_report import write_report
+    from scourwatch.studies.campaign_results import save
 
     if args.workers is not None and args.workers < 1:
         raise UsageError("campaign: --workers must be ≥ 1")
@@ -358,3 +354,74 @@ def add_campaign(sub: Any) -> None:
     )
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=cmd_campaign)
+
+
+def add_campaigns(sub: Any) -> None:
+    from scourwatch.studies.campaign_study import SITES
+
+    p = sub.add_parser(
+        "campaigns", help="the campaign study: healthy years and scour events on fresh seeds, report.md"
+    )
+    p.add_argument("--out", type=Path, default=Path("docs/campaign"), help="report.md and summary.json")
+    p.add_argument(
+        "--runs", type=Path, default=Path("out/campaigns"), help="one JSON per campaign (a rerun resumes)"
+    )
+    p.add_argument("--healthy-seeds", type=int, nargs="*", default=[4201, 4202, 4203])
+    p.add_argument("--event-seeds", type=int, nargs="*", default=list(range(4301, 4311)))
+    p.add_argument(
+        "--seed-role", choices=("tuning", "report", "test"), default="report", help="for the seed ledger"
+    )
+    p.add_argument("--workers", type=int, default=2)
+    p.add_argument(
+        "--sites", nargs="+", choices=SITES, default=list(SITES), help="healthy years on these sites"
+    )
+    p.add_argument("--only", choices=("healthy", "events", "all"), default="all")
+    p.add_argument(
+        "--report-only",
+        action="store_true",
+        help="write the report from the campaigns already run (none run now)",
+    )
+    p.set_defaults(func=cmd_campaigns)
+
+
+def cmd_campaigns(args: argparse.Namespace) -> int:
+    from scourwatch.studies.campaign_study import study_campaigns
+
+    return study_campaigns(
+        args.out, args.runs, args.healthy_seeds, args.event_seeds, args.seed_role, args.workers,
+        tuple(args.sites), args.only, args.report_only,
+    )  # fmt: skip
+
+
+def add_traffic(sub: Any) -> None:
+    p = sub.add_parser("traffic", help="the traffic study: departures and usable windows read from streams")
+    p.add_argument("--out", type=Path, default=Path("docs/traffic"))
+    p.add_argument("--seed", type=int, default=2026, help="the stream seed (the detector was tuned on 7)")
+    p.add_argument(
+        "--seed-role", choices=("tuning", "report", "test"), default="report", help="for the seed ledger"
+    )
+    p.add_argument("--duration-s", type=float, default=7200.0)
+    p.add_argument("--vehicles-per-hour", type=float, default=300.0)
+    p.add_argument("--densities", type=float, nargs="+", default=[1.0, 10.0], help="µg/√Hz")
+    p.add_argument("--sweep", type=float, nargs="*", default=[30.0, 60.0, 120.0, 300.0, 600.0])
+    p.add_argument("--sweep-duration-s", type=float, default=1800.0)
+    p.set_defaults(func=cmd_traffic)
+
+
+def cmd_traffic(args: argparse.Namespace) -> int:
+    from scourwatch.studies.traffic_study import TrafficStudy, run_traffic_study
+
+    for name in ("duration_s", "vehicles_per_hour", "sweep_duration_s"):
+        if not getattr(args, name) > 0:
+            raise UsageError(
+                f"--{name.replace('_', '-')} {getattr(args, name)}: must be > 0", "scourwatch traffic"
+            )
+    if any(not d > 0 for d in args.densities) or any(not r > 0 for r in args.sweep):
+        raise UsageError("--densities and --sweep: every value must be > 0", "scourwatch traffic")
+    study = TrafficStudy(args.seed, args.duration_s, args.vehicles_per_hour, tuple(args.densities),
+                         tuple(args.sweep), args.sweep_duration_s)  # fmt: skip
+    stream_seeds = [args.seed + k for k in range(len(args.sweep) + 1)]
+    line = ledger_line(args, stream_seeds, "scourwatch traffic")
+    run_traffic_study(study, args.out, line)
+    print(f"wrote {args.out / 'report.md'}")
+    return 0

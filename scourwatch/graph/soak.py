@@ -22,7 +22,8 @@ from bridge_model.names import SENSOR_NAMES, SUPPORTS
 from msgs_schema import contract
 from msgs_schema.records import Alert
 from scourwatch.bag.rosbag2 import info as bag_info
-from scourwatch.graph.launch import RunOptions, run_graph
+from scourwatch.graph.launch import run_graph
+from scourwatch.graph.nodes import RunOptions
 from scourwatch.studies import parallel
 from sensor_nodes.faults import KINDS
 

@@ -13,18 +13,15 @@ change a frequency).
 The locator (never told the world): the training period's healthy windows fit the compensation
 (``locator_node.compensate``), the rest are decided in time order — once per compensation model,
 on the very same identified windows, so the models compare on equal terms. Identification runs
-in worker processes (a day per task); decisions in this process.
-"""
+in worker processes (a day per task); decisions in this process."""
 
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -55,8 +52,12 @@ from scourwatch.studies import parallel
 from sensor_nodes.physics import SensorNoise, SensorSpec
 
 FS = 1000.0
+
+
 WINDOW_S = 16.5
 """Free vibration per window: M1's 16 s fit and the decimation filter's start-up."""
+
+
 TEST_PLAN_KEYS = ("S2/M1", "S4/M1", "S1/M4", "S3/M5", "S4/M6")
 """After training only the decision modes are identified (M1 at the deck and the pier foot); the
 deck modes M2/M3 that the abutment bands exclude sit where the compensation predicts them."""
@@ -183,9 +184,6 @@ class WindowOutcome:
     true_hz: dict[str, float] = field(default_factory=dict)
     """The world's M1–M6 of the day (labelled modes; the first window of a day only)."""
     error: str = ""
-
-
-# -- the world --------------------------------------------------------------------------------
 
 
 def window_times(config: CampaignConfig) -> list[float]:
@@ -340,9 +338,6 @@ def _identify_day(args: DayTask) -> list[WindowOutcome]:
     return out
 
 
-# -- the thermometers -------------------------------------------------------------------------
-
-
 def thermometer_readings(config: CampaignConfig, weather: Weather) -> list[tuple[float, float, float]]:
     """(t days, air °C, deck °C) every 10 minutes as the thermometers report them: σ noise, then
     the resolution's rounding; seeded. The record starts ``SPIN_UP_DAYS`` before the campaign: a
@@ -367,9 +362,6 @@ def conditions_at(readings: list[tuple[float, float, float]], times: list[float]
             raise ValueError(f"no thermometer reading before the window at {t:.3f} d")
         out.append(c)
     return out
-
-
-# -- the campaign -----------------------------------------------------------------------------
 
 
 def _decide(
@@ -438,29 +430,11 @@ def run_campaign(
     t0 = time.perf_counter()
     weather = simulate_weather(config.site, config.days, config.seed, config.start_day_of_year)
     times = window_times(config)
-    readings = thermometer_readings(config, weather)
-    conds = conditions_at(readings, times)
+    conds = conditions_at(thermometer_readings(config, weather), times)
     reference_hz = dict(labelled_frequencies(assemble(BridgeConfig())))
     say(f"weather: {config.days} days on {config.site.name}, {len(times)} windows; departure library…")
     library = departure_library(config, workers, scheduler)
-    rng = np.random.default_rng([config.seed, 17])
-    lib = rng.integers(0, len(library), len(times))
-    jobs = []
-    for i, t in enumerate(times):
-        scour = config.event.scour(t) if config.event else ScourState()
-        jobs.append(
-            WindowJob(
-                i,
-                t,
-                weather.e_factor(t),
-                weather.frozen(t),
-                scour,
-                int(lib[i]),
-                int(rng.integers(2**31)),
-                (),
-                False,
-            )
-        )
+    jobs = _window_jobs(config, weather, times, len(library))
     t_lib = time.perf_counter() - t0
     # Phase 1: training windows (learning bands) until the locator has its training windows.
     n_train = sum(
@@ -477,34 +451,14 @@ def run_campaign(
     for o in done:
         outcomes[o.index] = o
     # Fit the default model on them, then every later window in the bands it predicts.
-    trainer = Locator(
-        reference_hz, LocatorConfig(baseline_passes=n_train), compensation=Compensation("hinge-lag")
+    later = _in_predicted_bands(
+        jobs[end_train:], conds[end_train:], _trained(reference_hz, n_train, done, conds)
     )
-    for o, c in zip(done, conds[:end_train], strict=True):
-        if not o.error:
-            trainer.decide(o.estimates, c)
-    comp = trainer.compensation
-    assert comp is not None
-    if not comp.fitted:
-        raise ValueError("the training windows did not fit a compensation (too few identified)")
-    later = []
-    for job, c in zip(jobs[end_train:], conds[end_train:], strict=True):
-        centres = {}
-        for m in PLAN:
-            if m.mode in centres:
-                continue
-            f = comp.predict_hz(Baseline.key(m.sensor, m.mode), c)
-            if f is not None:
-                centres[m.mode] = f
-        for mode, f in (trainer.learnt_hz or {}).items():
-            centres.setdefault(mode, f)
-        later.append(dataclasses.replace(job, centres_hz=tuple(sorted(centres.items())), test_plan=True))
     for o in _identify(later, config, reference_hz, library, workers, scheduler, say, "campaign"):
         outcomes[o.index] = o
     final = [o for o in outcomes if o is not None]
     t_ident = time.perf_counter() - t0 - t_lib
-    decisions = {}
-    summaries = {}
+    decisions, summaries = {}, {}
     from threadpoolctl import threadpool_limits
 
     for model in MODELS:
@@ -526,6 +480,57 @@ def run_campaign(
         "n_train": n_train,
         "timing_s": {"library": t_lib, "identification": t_ident, "total": wall},
     }
+
+
+def _window_jobs(
+    config: CampaignConfig, weather: Weather, times: list[float], n_library: int
+) -> list[WindowJob]:
+    """Every window's job: the bridge's state then (E, frost, scour) and its seeded departure."""
+    rng = np.random.default_rng([config.seed, 17])
+    lib = rng.integers(0, n_library, len(times))
+    jobs = []
+    for i, t in enumerate(times):
+        scour = config.event.scour(t) if config.event else ScourState()
+        job = WindowJob(i, t, weather.e_factor(t), weather.frozen(t), scour, int(lib[i]),
+                        int(rng.integers(2**31)), (), False)  # fmt: skip
+        jobs.append(job)
+    return jobs
+
+
+def _trained(
+    reference_hz: dict[str, float], n_train: int, done: list[WindowOutcome], conds: list[Conditions]
+) -> Locator:
+    """The default model (hinge-lag) fitted on the training windows."""
+    trainer = Locator(
+        reference_hz, LocatorConfig(baseline_passes=n_train), compensation=Compensation("hinge-lag")
+    )
+    for o, c in zip(done, conds[: len(done)], strict=True):
+        if not o.error:
+            trainer.decide(o.estimates, c)
+    comp = trainer.compensation
+    assert comp is not None
+    if not comp.fitted:
+        raise ValueError("the training windows did not fit a compensation (too few identified)")
+    return trainer
+
+
+def _in_predicted_bands(jobs: list[WindowJob], conds: list[Conditions], trainer: Locator) -> list[WindowJob]:
+    """The later windows, each searched around the frequencies the trained model predicts then."""
+    comp = trainer.compensation
+    assert comp is not None
+    later = []
+    for job, c in zip(jobs, conds, strict=True):
+        centres = {}
+        for m in PLAN:
+            if m.mode in centres:
+                continue
+            f = comp.predict_hz(Baseline.key(m.sensor, m.mode), c)
+            if f is not None:
+                centres[m.mode] = f
+        for mode, f in (trainer.learnt_hz or {}).items():
+            centres.setdefault(mode, f)
+        later.append(dataclasses.replace(job, centres_hz=tuple(sorted(centres.items())), test_plan=True))
+    return later
 
 
 def _identify(
@@ -552,186 +557,3 @@ def _identify(
 def _tick(say: Callable[[str], None], what: str, k: int, n: int, t0: float) -> None:
     if k == n or k % max(1, n // 10) == 0:
         say(f"{what}: {k}/{n} days identified ({time.perf_counter() - t0:.0f} s)")
-
-
-# -- results ----------------------------------------------------------------------------------
-
-
-def alerts_of(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    """Every alert: a support set named, or scour with its location undetermined (candidates)."""
-    return [
-        {
-            "day": round(r["t"], 4),
-            "supports": r["supports"],
-            "candidates": r.get("candidates", []),
-            "depths_m": r["depths_m"],
-        }
-        for r in rows
-        if r.get("supports") or r.get("candidates")
-    ]
-
-
-def first_alert(alerts: list[dict[str, Any]], support: str, start_day: float) -> dict[str, Any] | None:
-    """How the event was first told, judged on its first alert after the scour began: the day the
-    first alert named the scoured support, unless an alert before it named a support that was not
-    scoured (then the event is told wrongly, whatever came later). Undetermined alerts name none."""
-    after = [a for a in alerts if a["day"] >= start_day]
-    wrong = [a for a in after if set(a["supports"]) - {support}]
-    named = [a for a in after if support in a["supports"] and not set(a["supports"]) - {support}]
-    if not after:
-        return None
-    first_named = named[0] if named else None
-    first_wrong = wrong[0] if wrong else None
-    told_wrongly = first_wrong is not None and (
-        first_named is None or first_wrong["day"] < first_named["day"]
-    )
-    return {
-        "first_alert_day": after[0]["day"],
-        "first_alert": after[0],
-        "named": first_named,
-        "told_wrongly": told_wrongly,
-        "first_wrong": first_wrong,
-        "alerts_after_start": len(after),
-        "alerts_naming_unscoured": len(wrong),
-        "undetermined_before_named": sum(
-            1 for a in after if not a["supports"] and (first_named is None or a["day"] < first_named["day"])
-        ),
-    }
-
-
-def results_json(run: dict[str, Any]) -> dict[str, Any]:
-    config: CampaignConfig = run["config"]
-    ev = config.event
-    per_model = {}
-    for model, rows in run["decisions"].items():
-        alerts = alerts_of(rows)
-        start = ev.start_day if ev else math.inf
-        false = [a for a in alerts if a["day"] < start]
-        delay: dict[str, float | None] = {"0.5m": None, "1m": None}
-        depth_at_first = None
-        first = None
-        told = first_alert(alerts, ev.support, ev.start_day) if ev is not None else None
-        if ev is not None and told is not None and told["named"] is not None and not told["told_wrongly"]:
-            first = told["named"]
-            depth_at_first = {
-                "day": first["day"],
-                "alerted_m": first["depths_m"].get(ev.support),
-                "true_m": round(ev.depth_at(first["day"]), 4),
-                "wrong_support_alerts_before": sum(
-                    1 for a in alerts if ev.start_day <= a["day"] < first["day"] and a["supports"]
-                ),
-            }
-        if ev is not None:
-            for label, d in (("0.5m", 0.5), ("1m", 1.0)):
-                # how long after the scour reached d the owner knew: signed (negative: an alert
-                # naming the support came before the scour was that deep)
-                reach = ev.day_reaches(d)
-                if reach is not None and first is not None:
-                    delay[label] = round(first["day"] - reach, 4)
-        suspended = sum(1 for r in rows if "suspended" in r.get("undecided", ""))
-        alarms = [r["t"] for r in rows if r.get("alarm_persisted")]
-        false_alarm_windows = [t for t in alarms if t < start]
-        alarm_delay = None
-        reach = ev.day_reaches(0.5) if ev else None
-        if ev is not None and reach is not None:
-            after = [t for t in alarms if t >= ev.start_day]
-            alarm_delay = round(after[0] - reach, 4) if after else None
-        unsuspended = None
-        if ev is not None and reach is not None:
-            after_reach = [
-                r["t"]
-                for r in rows
-                if r["t"] >= reach and r.get("z") and "suspended" not in r.get("undecided", "")
-            ]
-            unsuspended = after_reach[0] if after_reach else None
-        from_thaw = None
-        if first is not None and unsuspended is not None and reach is not None and unsuspended > reach + 0.5:
-            from_thaw = round(first["day"] - unsuspended, 4)
-        per_model[model] = {
-            "located": model == config.compensation,
-            "first_unsuspended_window_after_0_5m": unsuspended,
-            "detection_delay_from_thaw_days": from_thaw,
-            "false_alarms": len(false),
-            "false_alarm_days": sorted({math.floor(a["day"]) for a in false}),
-            "alarm_windows_before_event": len(false_alarm_windows),
-            "alarm_days_before_event": len({math.floor(t) for t in false_alarm_windows}),
-            "alarm_delay_days_0_5m": alarm_delay,
-            "alerts": alerts,
-            "detection_delay_days": delay,
-            "depth_at_first_alert": depth_at_first,
-            "told": told,
-            "windows_suspended": suspended,
-            "windows_decided": sum(
-                1 for r in rows if not r.get("learning") and not r.get("error") and r.get("z")
-            ),
-        }
-    default = per_model[config.compensation]
-    healthy_end = ev.start_day if ev else math.inf
-    true_rows = [
-        (t, o.true_hz)
-        for t, o in zip(run["times"], run["outcomes"], strict=True)
-        if o.true_hz and t < healthy_end
-    ]
-    freq_range = {}
-    for mode in ("M1", "M2", "M3", "M4", "M5", "M6"):
-        v = np.array([h[mode] for _, h in true_rows if mode in h])
-        if v.size:
-            freq_range[mode] = round(float(100 * (v.max() - v.min()) / np.median(v)), 3)
-    ident_range = {}
-    for key in TEST_PLAN_KEYS:
-        i = next(k for k, m in enumerate(PLAN) if Baseline.key(m.sensor, m.mode) == key)
-        v = np.array(
-            [
-                o.estimates[i].frequency_hz
-                for t, o in zip(run["times"], run["outcomes"], strict=True)
-                if t < healthy_end and o.estimates[i] is not None and o.estimates[i].valid
-            ]  # type: ignore[union-attr]
-        )
-        if v.size > 10:
-            lo, hi = np.percentile(v, [0.5, 99.5])
-            ident_range[key] = round(float(100 * (hi - lo) / np.median(v)), 3)
-    return {
-        "site": config.site.name,
-        "days": config.days,
-        "start_day_of_year": config.start_day_of_year,
-        "windows_per_day": config.windows_per_day,
-        "seed": config.seed,
-        "train_days": config.train_days,
-        "training_windows": run["n_train"],
-        "windows_used": sum(1 for o in run["outcomes"] if not o.error),
-        "windows_failed": sum(1 for o in run["outcomes"] if o.error),
-        "compensation": config.compensation,
-        "false_alarms": default["false_alarms"],
-        "alerts": default["alerts"],
-        "event": None
-        if ev is None
-        else {
-            "support": ev.support,
-            "depth_m": ev.depth_m,
-            "start_day": ev.start_day,
-            "ramp_days": ev.ramp_days,
-            "day_reaches_0_5m": ev.day_reaches(0.5),
-            "day_reaches_1m": ev.day_reaches(1.0),
-        },
-        "detection_delay_days": default["detection_delay_days"],
-        "detection_delay_from_thaw_days": default["detection_delay_from_thaw_days"],
-        "first_unsuspended_window_after_0_5m": default["first_unsuspended_window_after_0_5m"],
-        "depth_at_first_alert": default["depth_at_first_alert"],
-        "told": default["told"],
-        "frequency_range_percent": freq_range,
-        "identified_range_percent": ident_range,
-        "models": per_model,
-        "fits": run["fits"],
-        "noise_density_ug": config.noise_density_ug,
-        "false_alarm_rate": config.false_alarm_rate,
-        "persist": config.persist,
-        "timing_s": run["timing_s"],
-        "seconds_per_day": run["timing_s"]["total"] / config.days,
-    }
-
-
-def save(run: dict[str, Any], out: Path) -> dict[str, Any]:
-    out.mkdir(parents=True, exist_ok=True)
-    res = results_json(run)
-    (out / "results.json").write_text(json.dumps(res, indent=1, default=float))
-    return res

@@ -1,10 +1,5 @@
-"""The randomised study: how small a scour the graph's own cores locate, and how often they cry wolf.
-
-Every pass runs the very code the nodes run (VBI core → seeded noise → departure detector →
-identification), in worker processes or on a Dask cluster. Workers only identify; the decisions
-(baseline, alarm, inversion) are taken afterwards in pass order in this process, so the result is
-the same whichever runner did the work and in whichever order the passes finished.
-"""
+"""A study: randomised passes through the graph's cores, no ROS (its configuration, the passes
+drawn, each pass simulated, sensed and identified, the runners that spread them, results saved)."""
 
 from __future__ import annotations
 
@@ -15,12 +10,9 @@ import math
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import asdict, dataclass, field
-from functools import lru_cache
 from pathlib import Path
-from typing import Any
 
 import numpy as np
-import scipy.stats
 
 from bridge_model.config import SOIL_PROFILES, BridgeConfig, Factors, ScourState
 from bridge_model.fem.bridge import assemble
@@ -39,12 +31,24 @@ from sensor_nodes.offline import sensor_windows
 from sensor_nodes.physics import SensorSpec
 
 LOCATIONS = ALL_LOCATIONS
+
+
 DEPTHS_M = (0.5, 1.0, 2.0, 5.0)
+
+
 DEPARTURE_SOURCES = ("accelerometers", "axle")
+
+
 TRUTH_MODES = ("design", "random")
+
+
 Truth = tuple[float, float, float, float, str]
 """A study bridge: soil, deck E, substructure E and mass factors, soil profile (``Factors``)."""
+
+
 DESIGN_TRUTH: Truth = (1.0, 1.0, 1.0, 1.0, "original")
+
+
 FS = 1000.0
 
 
@@ -422,14 +426,14 @@ def run_study(config: StudyConfig, runner: Runner | None = None, progress: bool 
 
 def _learnt_reference(config: StudyConfig, baseline: list[JobResult]) -> dict[str, float]:
     """Where one bridge's baseline (the pencil's) puts the bands."""
-    loc = _locator(config, "pencil", update_model=False)
+    loc = study_locator(config, "pencil", update_model=False)
     for r in baseline:
         if not r.error:
             loc.decide(r.estimates["pencil"])
     return dict(loc.learnt_hz or design_frequencies_hz())
 
 
-def _locator(config: StudyConfig, method: str, update_model: bool = True) -> Locator:
+def study_locator(config: StudyConfig, method: str, update_model: bool = True) -> Locator:
     return Locator(
         design_frequencies_hz(),
         LocatorConfig(
@@ -444,576 +448,9 @@ def _locator(config: StudyConfig, method: str, update_model: bool = True) -> Loc
     )
 
 
-# -- decisions -----------------------------------------------------------------------------------
-@dataclass
-class Outcome:
-    job: Job
-    location: str
-    supports: list[str]
-    depths_m: dict[str, float]
-    depth_sigma_m: dict[str, float]
-    confidence: float
-    z_scores: dict[str, float]
-    shifts_percent: dict[str, float]
-    error: str = ""
-    undecided: str = ""
-    """Why the locator gave no decision, or why its alarm was no alert (``WindowResult.undecided``)."""
-    located_without_m6: bool | None = None
-    """0.5 m at the pier only: located again with M6 withheld (does M6 carry the location?)."""
-    fitted: dict[str, float] = field(default_factory=dict)
-    """The factors the locator's model update found for this pass's bridge."""
-    runner_up: list[str] = field(default_factory=list)
-    log10_odds: float = math.nan
-    """log10 odds of the named set (or the best candidate) against ``runner_up``."""
-    candidates: list[list[str]] = field(default_factory=list)
-    """Location undetermined: the sets the alert was between."""
-    depth_sigma_parts_m: dict[str, tuple[float, float]] = field(default_factory=dict)
-    """Per support: the fit's own σ and the soil conventions' spread (WindowResult's)."""
-
-    @property
-    def scoured(self) -> set[str]:
-        return {s for s, d in zip(SUPPORTS, self.job.depths_m, strict=True) if d > 0}
-
-    @property
-    def alerted(self) -> bool:
-        return self.location not in ("none", "error")
-
-    @property
-    def names_unscoured(self) -> bool:
-        """The worst failure: the alert sends someone to a support that is not scoured."""
-        return bool(set(self.supports) - self.scoured)
-
-    @property
-    def correct(self) -> bool:
-        return self.location == self.job.location and (
-            self.location != "several"
-            or set(self.supports) == {s for s, d in zip(SUPPORTS, self.job.depths_m, strict=True) if d > 0}
-        )
-
-
-def decide(
-    results: list[JobResult], config: StudyConfig, method: str = "pencil", workers: int | None = None
-) -> list[Outcome]:
-    """Per bridge: its baseline from its healthy passes (and the model updated to it), then each
-    of its test passes through the locator's decision. Bridges are independent, so they are
-    decided in parallel (fork); the outcomes come back in pass order."""
-    by_bridge: dict[int, list[JobResult]] = {}
-    for r in results:
-        by_bridge.setdefault(r.job.bridge, []).append(r)
-    parts = parallel.map_list(_decide_bridge, [(rs, config, method) for rs in by_bridge.values()], workers)
-    outcomes = [o for part in parts for o in part]
-    return sorted(outcomes, key=lambda o: o.job.index)
-
-
-def _decide_bridge(args: tuple[list[JobResult], StudyConfig, str]) -> list[Outcome]:
-    results, config, method = args
-    loc = _locator(config, method)
-
-    def found(r: JobResult) -> list[ModalEstimate | None]:
-        return r.estimates[method]
-
-    outcomes = []
-    for r in results:
-        if r.error:
-            if r.job.role == "test":
-                outcomes.append(Outcome(r.job, "error", [], {}, {}, 0.0, {}, {}, r.error))
-            continue
-        if r.job.role == "baseline":
-            loc.decide(found(r))
-            continue
-        loc.reset_persistence()  # passes of the study are independent bridges in time
-        res = loc.decide(found(r))
-        without_m6 = None
-        if r.job.location == "pier" and not r.job.continuous and r.job.depths_m[1] == 0.5:
-            blind = [None if m.mode == "M6" else e for m, e in zip(PLAN, found(r), strict=True)]
-            loc.reset_persistence()
-            without_m6 = loc.decide(blind).location == "pier"
-        outcomes.append(
-            Outcome(
-                r.job,
-                res.location,
-                res.supports,
-                res.depths_m,
-                res.depth_sigma_m,
-                res.confidence,
-                res.z_scores,
-                res.shifts_percent,
-                undecided=res.undecided or res.undetermined,
-                located_without_m6=without_m6,
-                fitted=dict(loc.update.factors) if loc.update else {},
-                runner_up=list(res.runner_up),
-                log10_odds=res.log10_odds,
-                candidates=[list(c) for c in res.candidates],
-                depth_sigma_parts_m=dict(res.depth_sigma_parts_m),
-            )
-        )
-    return outcomes
-
-
-CONTINUOUS_BINS_M: tuple[tuple[float, float], ...] = ((0.25, 0.5), (0.5, 1.0), (1.0, 2.0), (2.0, 5.0))
-
-
-def _depth_stats(errors: list[tuple[float, float]]) -> dict[str, float]:
-    """Unclipped depth error (estimate − truth, m) and the coverage of the reported ±1σ."""
-    if not errors:
-        return {"n": 0}
-    e = np.array([x for x, _ in errors])
-    sg = np.array([y for _, y in errors])
-    a = np.abs(e)
-    return {
-        "n": int(e.size),
-        "rmse_m": float(np.sqrt(np.mean(e**2))),
-        "bias_m": float(np.mean(e)),
-        "median_abs_m": float(np.median(a)),
-        "p90_abs_m": float(np.percentile(a, 90)),
-        "within_0.25m": float(np.mean(a <= 0.25)),
-        "coverage_1sigma": float(np.mean(a <= np.nan_to_num(sg))),
-    }
-
-
-def summary(outcomes: list[Outcome]) -> dict[str, Any]:
-    """The numbers the issues ask for: detection per depth and location, false alarms, depth error."""
-    by: dict[str, dict[str, list[bool]]] = {}
-    cont: dict[str, list[bool]] = {}
-    mixed: list[bool] = []
-    healthy = [o for o in outcomes if o.job.location == "none" and o.location != "error"]
-    for o in outcomes:
-        if o.job.location == "none" or o.location == "error":
-            continue
-        scoured = {d for d in o.job.depths_m if d > 0}
-        if len(scoured) > 1:
-            mixed.append(o.correct)  # several supports at different depths: reported apart
-            continue
-        d = scoured.pop()
-        if o.job.continuous:
-            for lo, hi in CONTINUOUS_BINS_M:
-                if lo <= d < hi or (hi == CONTINUOUS_BINS_M[-1][1] and d == hi):
-                    cont.setdefault(f"{lo:g}–{hi:g} m", []).append(o.correct)
-            cont.setdefault("all", []).append(o.correct)
-            continue
-        by.setdefault(f"{d:g}", {}).setdefault(o.job.location, []).append(o.correct)
-    errors: dict[str, list[tuple[float, float]]] = {"all": []}
-    for o in outcomes:
-        if o.correct and o.job.location != "none":
-            for s, d in zip(SUPPORTS, o.job.depths_m, strict=True):
-                if d > 0:
-                    pair = (o.depths_m.get(s, 0.0) - d, o.depth_sigma_m.get(s, math.nan))
-                    errors["all"].append(pair)
-                    errors.setdefault(o.job.truth[4], []).append(pair)
-    rates = {
-        d: {
-            loc: {"n": len(v), "located": int(sum(v)), "rate": sum(v) / len(v)}
-            for loc, v in sorted(m.items())
-        }
-        for d, m in sorted(by.items(), key=lambda kv: float(kv[0]))
-    }
-    per_depth = {
-        d: {
-            "n": sum(x["n"] for x in m.values()),
-            "rate": sum(x["located"] for x in m.values()) / max(1, sum(x["n"] for x in m.values())),
-        }
-        for d, m in rates.items()
-    }
-    stats = _depth_stats(errors["all"])
-    pier05 = [o.located_without_m6 for o in outcomes if o.located_without_m6 is not None]
-    pier05_with = [o.correct for o in outcomes if o.located_without_m6 is not None]
-    fa = sum(o.location != "none" for o in healthy)
-    fa_lo, fa_hi = clopper_pearson(fa, len(healthy)) if healthy else (math.nan, math.nan)
-    alerts = [o for o in outcomes if o.alerted]
-    wrong = sum(o.names_unscoured for o in alerts)
-    wrong_ci = clopper_pearson(wrong, len(alerts)) if alerts else (math.nan, math.nan)
-    return {
-        "alerts": len(alerts),
-        "alerts_naming_unscoured": wrong,
-        "alerts_naming_unscoured_ci95": list(wrong_ci),
-        "alerts_undetermined": sum(o.location == "undetermined" for o in alerts),
-        "test_passes": len(outcomes),
-        "errors": sum(o.location == "error" for o in outcomes),
-        "healthy_passes": len(healthy),
-        "false_alarms": fa,
-        "false_alarm_rate": fa / max(1, len(healthy)),
-        "false_alarm_ci95": [fa_lo, fa_hi],
-        "located": rates,
-        "located_per_depth": per_depth,
-        "located_continuous": {
-            k: {"n": len(cont[k]), "located": int(sum(cont[k])), "rate": sum(cont[k]) / len(cont[k])}
-            for k in [f"{lo:g}–{hi:g} m" for lo, hi in CONTINUOUS_BINS_M] + ["all"]
-            if k in cont
-        },
-        "mixed_depths": {
-            "n": len(mixed),
-            "located": int(sum(mixed)),
-            "rate": sum(mixed) / max(1, len(mixed)),
-        },
-        "pier_0.5m_with_and_without_M6": {
-            "n": len(pier05),
-            "with_M6": int(sum(pier05_with)),
-            "without_M6": int(sum(pier05)),
-        },
-        "depth_error": {k: _depth_stats(v) for k, v in errors.items()},
-        "depth_within_0.25m": stats.get("within_0.25m", math.nan),
-        "depth_abs_error_median_m": stats.get("median_abs_m", math.nan),
-        "depth_cases": stats["n"],
-    }
-
-
-def departure_spread(results: list[JobResult]) -> dict[str, float]:
-    """Detected − true departure time over every pass and sensor, s: the distribution the README
-    quotes (percentiles), and the share of sensor windows with a departure found."""
-    e = np.array([v for r in results if not r.error for v in r.departure_error_s.values()])
-    windows = sum(len(SENSOR_NAMES) for r in results if not r.error)
-    if not e.size:
-        return {"n": 0, "found_share": 0.0}
-    p = np.percentile(e, [1, 5, 50, 95, 99])
-    return {
-        "n": int(e.size),
-        "found_share": float(e.size / max(1, windows)),
-        "min_s": float(e.min()),
-        "p1_s": float(p[0]),
-        "p5_s": float(p[1]),
-        "median_s": float(p[2]),
-        "p95_s": float(p[3]),
-        "p99_s": float(p[4]),
-        "max_s": float(e.max()),
-    }
-
-
-DEPARTURE_TOLERANCE_S = 0.3
-"""A departure dated within this of the truth counts as found (issue 13)."""
-DEPARTURE_FOUND_MIN = 0.95
-"""Share of passes whose departure must be found within the tolerance at 25 µg/√Hz (issue 13)."""
-
-
-def departure_detection(results: list[JobResult]) -> dict[str, Any]:
-    """Per pass: the accelerometers' departure (the locator's median over the sensors that found
-    one), the axle detector's, and each sensor's own — found at all, within ±0.3 s, the errors."""
-    rs = [r for r in results if not r.error]
-
-    def stats(errors: list[float | None]) -> dict[str, float]:
-        e = np.array([x for x in errors if x is not None], dtype=float)
-        n = len(errors)
-        within = int(np.sum(np.abs(e) <= DEPARTURE_TOLERANCE_S))
-        return {
-            "n": n,
-            "found": int(e.size),
-            "within_tolerance": within,
-            "within_share": within / max(1, n),
-            "median_s": float(np.median(e)) if e.size else math.nan,
-            "p95_abs_s": float(np.percentile(np.abs(e), 95)) if e.size else math.nan,
-        }
-
-    return {
-        "tolerance_s": DEPARTURE_TOLERANCE_S,
-        "accelerometers": stats([r.fused_departure_error_s for r in rs]),
-        "axle": stats([r.axle_departure_error_s for r in rs]),
-        "per_sensor": {s: stats([r.departure_error_s.get(s) for r in rs]) for s in SENSOR_NAMES},
-    }
-
-
-@dataclass
-class SweepPoint:
-    """One noise density of a sweep: the study at that density, decided."""
-
-    noise_density_ug: float
-    results: list[JobResult]
-    outcomes: list[Outcome]
-
-    def summary(self) -> dict[str, Any]:
-        s = summary(self.outcomes)
-        return {
-            "noise_density_ug": self.noise_density_ug,
-            "located_per_depth": s["located_per_depth"],
-            "located_continuous": s["located_continuous"],
-            "healthy_passes": s["healthy_passes"],
-            "false_alarms": s["false_alarms"],
-            "false_alarm_ci95": s["false_alarm_ci95"],
-            "depth_error": s["depth_error"].get("all", {}),
-            "departures": departure_detection(self.results),
-        }
-
-
-def run_sweep(
-    config: StudyConfig,
-    densities: list[float],
-    runner: Runner | None = None,
-    progress: bool = True,
-    workers: int | None = None,
-) -> list[SweepPoint]:
-    """The same passes (same seed: same speeds, roads, trucks, depths, noise seeds) at each noise
-    density on every channel, each with its own baseline: which accelerometer a bridge needs. The
-    passes of every density first, then the decisions, one density per process (each is one
-    bridge's sequence, serial within)."""
-    configs = [
-        dataclasses.replace(config, noise_density_ug=d, compare_methods=False, ssi=False) for d in densities
-    ]
-    runs = []
-    for cfg in configs:
-        if progress:
-            print(f"noise density {cfg.noise_density_ug:g} µg/√Hz", flush=True)
-        runs.append(run_study(cfg, runner, progress=progress))
-    decided = parallel.map_list(_decide_point, list(zip(runs, configs, strict=True)), workers)
-    return [SweepPoint(c.noise_density_ug, r, o) for c, r, o in zip(configs, runs, decided, strict=True)]
-
-
-def _decide_point(args: tuple[list[JobResult], StudyConfig]) -> list[Outcome]:
-    results, config = args
-    return decide(results, config, workers=1)
-
-
-METHODS = ("pencil", "ssi", "fft", "fft_plain")
-
-
-@lru_cache(maxsize=64)
-def clean_truth(truth: Truth = DESIGN_TRUTH) -> tuple[float, ...]:
-    """Each tracked mode's frequency in one bridge's simulated signal itself: the pencil on a
-    noise-free healthy pass from the true departure (the integrator's own period elongation
-    included), searched with the learning bands."""
-    job = Job(0, "baseline", 60.0, "A", 1.0, 10.0, 0, "none", (0.0, 0.0, 0.0), truth=truth)
-    p = Pass(PassSpec(60.0, "A", 0), bridge=job.bridge_config)
-    r = p.run()
-    i0 = int(np.ceil(r.departure_time * FS))
-    windows = {s.name: r.accel[i0:, j] for j, s in enumerate(p.sim.sensors)}
-    found = Locator(design_frequencies_hz(), LocatorConfig()).identify_all(windows, FS)
-    return tuple(math.nan if e is None else e.frequency_hz for e in found)
-
-
-def scatter_table(results: list[JobResult]) -> dict[str, dict[str, float]]:
-    """Per tracked mode and method on the healthy test windows: scatter (std) and RMS error against
-    the noise-free truth of each pass's own bridge, both % of it. RMS error is the fair measure
-    for plain FFT peaks, which land on the same bin every time (no scatter) yet up to half a bin off."""
-
-    healthy = [r for r in results if not r.error and r.job.location == "none" and r.job.role == "test"]
-    truths = {r.job.truth: clean_truth(r.job.truth) for r in healthy}
-    design = clean_truth(DESIGN_TRUTH)
-    table: dict[str, dict[str, float]] = {}
-    for k, m in enumerate(PLAN):
-        row: dict[str, float] = {
-            "truth_hz": design[k] if len(truths) != 1 else next(iter(truths.values()))[k]
-        }
-        for method in METHODS:
-            v = np.array(
-                [
-                    (e.frequency_hz - truths[r.job.truth][k]) / truths[r.job.truth][k]
-                    for r in healthy
-                    if method in r.estimates and (e := r.estimates[method][k]) is not None
-                ]
-            )
-            ok = v.size > 2
-            row[method] = float(100 * np.std(v, ddof=1)) if ok else math.nan
-            row[f"{method}_rmse"] = float(100 * np.sqrt(np.mean(v**2))) if ok else math.nan
-            row[f"{method}_n"] = int(v.size)
-        table[f"{m.mode}@{m.sensor}"] = row
-    return table
-
-
-# -- verdicts ------------------------------------------------------------------------------------
-LOCATED_TARGETS: dict[str, float] = {"5": 1.0, "1": 0.99, "0.5": 0.95}
-"""Located share wanted per depth (issue 6), on the design model."""
-RANDOM_LOCATED_TARGETS: dict[str, float] = {"1": 0.95, "0.5": 0.85}
-"""Located share wanted per depth when the field is not the model (issue 12)."""
-DEPTH_RMSE_MAX_M: dict[str, float] = {"original": 0.3, "all": 0.6}
-"""Unclipped depth RMSE wanted (issue 12): the original profile, and over both."""
-COVERAGE_1SIGMA: tuple[float, float] = (0.60, 0.75)
-"""Share of located depths within their reported ±1σ (a Gaussian gives 68 %)."""
-FALSE_ALARM_MAX = 0.01
-WRONG_SUPPORT_MAX = 0.01
-"""Most alerts that may name a support that is not scoured (the worst failure: an inspector sent to
-the wrong support)."""
-"""Largest observed false-alarm share of the healthy test passes."""
-DEPTH_WITHIN_MIN = 0.9
-"""Least share of located supports whose depth is within ±0.25 m."""
-FFT_RMSE_RATIO_MIN = 10.0
-"""The pencil's RMS error at least this many times below plain FFT peak picking's."""
-SSI_SCATTER_RATIO_MAX = 2.0
-"""The pencil's scatter at most this many times pyoma2 SSI-cov's."""
-DECIDING = ("M1@S2", "M4@S1", "M5@S3", "M6@S4")
-"""The observations the locator decides with (the other M1s are fallbacks)."""
-
-
-@dataclass(frozen=True)
-class Verdict:
-    target: str
-    wanted: str
-    measured: str
-    met: bool | None
-    """None: reported, not a target."""
-    undecided: str = ""
-    """Set when the point estimate misses the target but the passes cannot tell (the target lies
-    inside the 95 % interval): the verdict is 'too few passes', not 'no'."""
-
-
-def _rate_verdict(target: str, want: float, k: int, n: int, measured: str, at_most: bool = False) -> Verdict:
-    """A target on a binomial rate (k of n): at least ``want`` (or at most, ``at_most``)."""
-    rate = k / n
-    met = rate <= want if at_most else rate >= want
-    lo, hi = clopper_pearson(k, n)
-    wanted = f"{'≤' if at_most else '≥'} {100 * want:g} %"
-    if not met and lo <= want <= hi:
-        return Verdict(
-            target, wanted, measured, False, f"too few to tell: 95 % CI {100 * lo:.1f}–{100 * hi:.1f} %"
-        )
-    return Verdict(target, wanted, measured, met)
-
-
-def _method_ratios(
-    table: dict[str, dict[str, float]],
-) -> tuple[list[tuple[float, str]], list[tuple[float, str]]]:
-    """Per deciding mode: plain FFT's RMSE over the pencil's, and the pencil's scatter over SSI's."""
-    decided = {k: row for k, row in table.items() if k in DECIDING}
-    fft = [(row["fft_plain_rmse"] / row["pencil_rmse"], k) for k, row in decided.items()]
-    ssi = [(row["pencil"] / row["ssi"], k) for k, row in decided.items()]
-    return [x for x in fft if math.isfinite(x[0])], [x for x in ssi if math.isfinite(x[0])]
-
-
-def _over_seeds(worst: dict[int, tuple[float, str]], fmt: str) -> str:
-    """'worst 6.5× (M6@S4) on seed 5102; over seeds 5101, 5102, 5103: 6.5–12.3×'."""
-    seeds = sorted(worst)
-    values = [worst[s][0] for s in seeds]
-    spread = f"{min(values):{fmt}}–{max(values):{fmt}}×"
-    return (
-        f"over seeds {', '.join(map(str, seeds))}: {spread} (worst mode per seed: "
-        + ", ".join(f"{worst[s][0]:{fmt}}× {worst[s][1]}" for s in seeds)
-        + ")"
-    )
-
-
-def verdicts(
-    summ: dict[str, Any],
-    table: dict[str, dict[str, float]],
-    truth: str = "design",
-    other_tables: dict[int, dict[str, dict[str, float]]] | None = None,
-    seed: int = 0,
-) -> list[Verdict]:
-    """Each target of the study judged on its numbers (``summary``, ``scatter_table``); the method
-    comparisons over this seed and ``other_tables`` (other seeds' scatter tables) together."""
-    out = []
-    for d, want in (RANDOM_LOCATED_TARGETS if truth == "random" else LOCATED_TARGETS).items():
-        got = summ["located_per_depth"].get(d)
-        if got:
-            k = round(got["rate"] * got["n"])
-            out.append(
-                _rate_verdict(
-                    f"{d} m located", want, k, got["n"], f"{100 * got['rate']:.1f} % ({k}/{got['n']})"
-                )
-            )
-    out += _wrong_support_verdict(summ)
-    mx = summ["mixed_depths"]
-    if mx["n"]:
-        out.append(
-            Verdict(
-                "several supports at different depths (beyond the issue's cases)",
-                "–",
-                f"{100 * mx['rate']:.1f} % ({mx['located']}/{mx['n']})",
-                None,
-            )
-        )
-    fa_k, fa_n = summ["false_alarms"], summ["healthy_passes"]
-    if fa_n:
-        lo, hi = clopper_pearson(fa_k, fa_n)
-        measured = (
-            f"{100 * summ['false_alarm_rate']:.1f} % ({fa_k}/{fa_n}; 95 % CI {100 * lo:.1f}–{100 * hi:.1f} %)"
-        )
-        out.append(_rate_verdict("false alarms", FALSE_ALARM_MAX, fa_k, fa_n, measured, at_most=True))
-    cont = summ.get("located_continuous", {}).get("all")
-    if cont:
-        out.append(
-            Verdict(
-                "continuous depths U(0.25, 5) m located",
-                "–",
-                f"{100 * cont['rate']:.1f} % ({cont['located']}/{cont['n']})",
-                None,
-            )
-        )
-    if truth == "random":
-        for profile, want in DEPTH_RMSE_MAX_M.items():
-            st = summ["depth_error"].get(profile, {"n": 0})
-            if st["n"]:
-                which = "both profiles" if profile == "all" else f"{profile} profile"
-                out.append(
-                    Verdict(
-                        f"depth RMSE, unclipped ({which})",
-                        f"≤ {want:g} m",
-                        f"{st['rmse_m']:.3f} m over {st['n']} supports (median |e| "
-                        f"{st['median_abs_m']:.3f}, 90th pct {st['p90_abs_m']:.3f} m)",
-                        st["rmse_m"] <= want,
-                    )
-                )
-        st = summ["depth_error"]["all"]
-        if st["n"]:
-            lo, hi = COVERAGE_1SIGMA
-            out.append(
-                Verdict(
-                    "located depths within their reported ±1σ",
-                    f"{100 * lo:g}–{100 * hi:g} %",
-                    f"{100 * st['coverage_1sigma']:.1f} % of {st['n']}",
-                    lo <= st["coverage_1sigma"] <= hi,
-                )
-            )
-    if summ["depth_cases"] and truth == "design":
-        dw, nd = summ["depth_within_0.25m"], summ["depth_cases"]
-        measured = (
-            f"{100 * dw:.1f} % of {nd} supports (median error {summ['depth_abs_error_median_m']:.3f} m)"
-        )
-        out.append(_rate_verdict("depth within ±0.25 m", DEPTH_WITHIN_MIN, round(dw * nd), nd, measured))
-    return out + _method_verdicts({seed: table, **(other_tables or {})})
-
-
-def _wrong_support_verdict(summ: dict[str, Any]) -> list[Verdict]:
-    """The share of alerts that named a support that was not scoured (the worst failure)."""
-    n_alerts = summ.get("alerts", 0)
-    if not n_alerts:
-        return []
-    k = summ["alerts_naming_unscoured"]
-    lo, hi = summ["alerts_naming_unscoured_ci95"]
-    measured = (
-        f"{100 * k / n_alerts:.1f} % ({k}/{n_alerts}; 95 % CI {100 * lo:.1f}–{100 * hi:.1f} %;"
-        f" {summ['alerts_undetermined']} alerts undetermined)"
-    )
-    target = "alerts naming an unscoured support"
-    return [_rate_verdict(target, WRONG_SUPPORT_MAX, k, n_alerts, measured, at_most=True)]
-
-
-def _method_verdicts(tables: dict[int, dict[str, dict[str, float]]]) -> list[Verdict]:
-    """The pencil against plain FFT and SSI-cov, judged on the worst mode of every seed's table."""
-    out = []
-    ratios = {s: _method_ratios(t) for s, t in tables.items()}
-    modes = ", ".join(DECIDING)
-    fft_worst = {s: min(f) for s, (f, _) in ratios.items() if f}
-    ssi_worst = {s: max(x) for s, (_, x) in ratios.items() if x}
-    if fft_worst:
-        out.append(
-            Verdict(
-                f"pencil error ≥ {FFT_RMSE_RATIO_MIN:g}× below plain FFT peak picking (RMSE)",
-                modes,
-                _over_seeds(fft_worst, ".1f"),
-                min(v for v, _ in fft_worst.values()) >= FFT_RMSE_RATIO_MIN,
-            )
-        )
-    if ssi_worst:
-        out.append(
-            Verdict(
-                f"pencil scatter within {SSI_SCATTER_RATIO_MAX:g}× of pyoma2 SSI-cov's",
-                modes,
-                _over_seeds(ssi_worst, ".2f") + " of SSI's",
-                max(v for v, _ in ssi_worst.values()) <= SSI_SCATTER_RATIO_MAX,
-            )
-        )
-    return out
-
-
-def clopper_pearson(k: int, n: int, level: float = 0.95) -> tuple[float, float]:
-    """Exact binomial confidence interval of k successes in n."""
-    if n == 0:
-        return math.nan, math.nan
-    a = (1 - level) / 2
-    lo = 0.0 if k == 0 else float(scipy.stats.beta.ppf(a, k, n - k + 1))
-    hi = 1.0 if k == n else float(scipy.stats.beta.ppf(1 - a, k + 1, n - k))
-    return lo, hi
-
-
-# -- the paper's Fig. 13 from simulated signals ----------------------------------------------------
-
 FIG13_MODES = ("M1", "M2", "M3", "M4", "M5", "M6")
+
+
 OWN_SENSOR = {"M4": "S1", "M5": "S3", "M6": "S4"}
 
 

@@ -12,22 +12,11 @@ import numpy as np
 
 from bridge_model.names import SUPPORTS
 from locator_node.locate import PLAN
+from scourwatch.studies.decisions import Outcome
 from scourwatch.studies.provenance import code_version
-from scourwatch.studies.study import (
-    FIG13_MODES,
-    LOCATIONS,
-    JobResult,
-    Outcome,
-    StudyConfig,
-    SweepPoint,
-    Verdict,
-    clean_truth,
-    departure_spread,
-    fig13_change,
-    scatter_table,
-    summary,
-    verdicts,
-)
+from scourwatch.studies.stats import Verdict, clean_truth, departure_spread, scatter_table, summary, verdicts
+from scourwatch.studies.study import FIG13_MODES, LOCATIONS, JobResult, StudyConfig, fig13_change
+from scourwatch.studies.sweep import SweepPoint
 
 
 def _plt():  # type: ignore[no-untyped-def]

@@ -1,0 +1,125 @@
+"""Starts the node processes, restarts those that may come back, and stops them all in order."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import time
+from typing import Any
+
+from scourwatch.graph.nodes import NodeProcess
+
+
+class Supervisor:
+    """Starts the node processes and restarts those that may come back (the respawn policy of
+    ros2/launch's process action): a sensor or the locator that dies returns after
+    ``backoff_s`` × 2^attempt, at most ``max_restarts`` times; anything else failing fails the run."""
+
+    def __init__(self, nodes: list[NodeProcess], env: dict[str, str], max_restarts: int, backoff_s: float):
+        self.nodes, self.env = nodes, env
+        self.max_restarts, self.backoff_s = max_restarts, backoff_s
+        self.failed: list[str] = []
+        self.why: dict[str, str] = {}
+        """Each failed node's exit status and how it was stopped."""
+        self.restarts: list[dict[str, Any]] = []
+        self.t0 = time.monotonic()
+
+    def start(self, ready: Any) -> None:
+        """Start every node; ``ready(node)`` blocks until a node that must listen first does."""
+        self.t0 = time.monotonic()
+        for n in self.nodes:
+            n.start(self.env)
+            ready(n)
+
+    def poll(self) -> list[str]:
+        """Restart what is due, schedule restarts of what died; what happened, as log lines."""
+        events = []
+        now = time.monotonic()
+        for n in self.nodes:
+            rc = n.returncode
+            if n.restart_at is not None and now >= n.restart_at:
+                n.restart_at = None
+                n.start(self.env)
+            elif rc is not None and rc != 0 and n.restart_at is None and n.name not in self.failed:
+                if n.restartable and n.restarts < self.max_restarts:
+                    delay = self.backoff_s * 2**n.restarts
+                    n.restarts += 1
+                    n.restart_at = now + delay
+                    self.restarts.append(
+                        {"node": n.name, "exit": rc, "attempt": n.restarts, "backoff_s": delay,
+                         "t_s": round(now - self.t0, 3)}
+                    )  # fmt: skip
+                    events.append(
+                        f"{n.name} exited with status {rc}; "
+                        f"restart {n.restarts}/{self.max_restarts} in {delay:g} s"
+                    )
+                else:
+                    self._fail(n)
+        return events
+
+    def _fail(self, n: NodeProcess) -> None:
+        self.failed.append(n.name)
+        last = n.tail(1)
+        self.why[n.name] = (
+            f"exit {n.returncode}"
+            + (f"; stopped by {n.stopped}" if n.stopped else "")
+            + (f"; its last line: {last}" if last else "")
+        )
+
+    @property
+    def locator_restarted(self) -> bool:
+        return any(e["node"] == "scour_locator" for e in self.restarts)
+
+    def stop(self, interrupted: bool) -> None:
+        """Stop everything, the recorder last (so it holds what the others published); a node
+        that then exits badly (not by our signal) is counted failed."""
+        _stop([n for n in self.nodes if n.name != "scour_record"])
+        _stop([n for n in self.nodes if n.name == "scour_record"])
+        for n in self.nodes:
+            if (
+                n.returncode not in (0, None, -signal.SIGINT, 130)
+                and n.name not in self.failed
+                and not interrupted
+            ):
+                self._fail(n)
+            if n.log:
+                n.log.close()
+
+
+def _stop(nodes: list[NodeProcess], grace_s: float = 12.0) -> None:
+    """SIGINT, then SIGTERM, then SIGKILL. The grace covers a node's exit path: up to 5 s waiting
+    for its last messages to be acknowledged (``ScourNode.on_shutdown``; all 5 s when a reader has
+    crashed, as it stays matched until its lease ends), the interrupt's latency (≤ 0.5 s) and the
+    teardown (measured 1.4–3.4 s for a sensor on 2 cores: 12 s leaves room on a slower machine).
+    Each node keeps how long it took to go and what ended it (``stopped``), for the line that
+    reports a failed node."""
+    alive = [n for n in nodes if n.proc is not None and n.proc.poll() is None]
+    t0 = time.monotonic()
+    for n in alive:
+        assert n.proc is not None
+        try:
+            n.proc.send_signal(signal.SIGINT)
+        except ProcessLookupError:
+            pass
+        n.stopped = "SIGINT"
+    for sig, wait_s in ((signal.SIGTERM, grace_s), (signal.SIGKILL, 2.0)):
+        deadline = time.monotonic() + wait_s
+        while alive and time.monotonic() < deadline:
+            for n in [n for n in alive if n.returncode is not None]:
+                n.stopped += f" (exited in {time.monotonic() - t0:.1f} s)"
+                alive.remove(n)
+            time.sleep(0.05)
+        for n in alive:
+            assert n.proc is not None
+            try:
+                os.killpg(n.proc.pid, sig)
+            except ProcessLookupError:
+                pass
+            n.stopped += f", {sig.name} after {time.monotonic() - t0:.1f} s"
+    for n in alive:
+        assert n.proc is not None
+        try:
+            n.proc.wait(timeout=2.0)
+        except subprocess.TimeoutExpired:
+            n.stopped += ", still running"
