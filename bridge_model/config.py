@@ -354,6 +354,19 @@ class ScourState:
 T = TypeVar("T")
 
 
+def _number(value: Any, path: str) -> float:
+    """A config number; also one YAML 1.1 reads as a string (PyYAML takes ``2.0e7`` for text: its
+    floats need the exponent's sign, ``2.0e+7``)."""
+    if isinstance(value, str):
+        try:
+            return float(value)
+        except ValueError:
+            pass
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"{path} = {value!r}: must be a number")
+    return float(value)
+
+
 def build_dataclass(default: T, data: Any, where: str) -> T:
     """Override a (nested) frozen dataclass from a mapping, naming any unknown or bad field."""
     if not isinstance(data, Mapping):
@@ -374,10 +387,8 @@ def build_dataclass(default: T, data: Any, where: str) -> T:
             if not isinstance(value, str):
                 raise ConfigError(f"{path} = {value!r}: must be a string")
             overrides[name] = value
-        elif isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ConfigError(f"{path} = {value!r}: must be a number")
         else:
-            overrides[name] = float(value)
+            overrides[name] = _number(value, path)
     try:
         return dataclasses.replace(default, **overrides)  # type: ignore[type-var]
     except ConfigError as exc:

@@ -59,7 +59,7 @@ COMMON = {
 NODES: dict[str, dict[str, Param]] = {
     "scour_sim": {
         "scenario_file": Param("", "scenario YAML (see scenarios/default.yaml)", required=True),
-        "bridge_config": Param("", "bridge model YAML; empty = SPEC defaults"),
+        "bridge_config": Param("", "bridge model YAML (keys of bridge_model.config); empty: the paper's"),
         "block_size": Param(250, "samples per published block", 1, 100_000),
         "realtime_factor": Param(40.0, "publish at most this × real time (0 = no limit)", 0.0),
         "wait_for_subscribers_s": Param(60.0, "give up if the graph is not up by then, s", 0.0),

@@ -203,7 +203,9 @@ def test_the_graph_started_by_hand_gives_the_alert_scourwatch_run_recorded(tmp_p
             env[key] = shlex.split(value)[0] if value else ""
         elif line.startswith("# "):
             name = line[2:].strip()
-        elif line.strip() and line != "wait":
+        elif line.startswith(("trap ", "wait")):
+            break  # the script's ending: wait for the simulator, linger, stop every node
+        elif line.strip():
             assert line.endswith(" &")
             log = (tmp_path / f"{name}.log").open("w")
             argv = shlex.split(line[:-2])

@@ -28,6 +28,13 @@ def test_stiffer_soil_raises_m1():
     assert stiff > base * 1.02
 
 
+def test_a_number_yaml_reads_as_text_is_still_a_number(tmp_path):
+    """PyYAML reads ``2.0e7`` (no exponent sign) as a string; a bridge file written so must work."""
+    path = tmp_path / "bridge.yaml"
+    path.write_text("soil:\n  k_subgrade: 2.0e7\n")
+    assert BridgeConfig.from_yaml(path).soil.k_subgrade == 2.0e7
+
+
 @pytest.mark.parametrize(
     "data,needle",
     [

@@ -1,13 +1,27 @@
-"""Issue 16: the README's topic and parameter tables are the contract's and the parameter table's
-(regenerate with `python -m tools.docs`)."""
+"""The README's and the docs pages' generated blocks are their sources' (the contract, the
+parameter table, the committed reports and benchmark, the packages' docstrings; regenerate with
+`python -m tools.docs`)."""
+
+import re
 
 from msgs_schema import contract, params
-from tools.docs import README, param_table, render, topic_table
+from tools.docs import PAGES, README, param_table, render, topic_table
 
 
-def test_readme_tables_are_generated_from_the_contract_and_the_parameter_table():
+def test_every_generated_block_is_its_sources():
+    for page, names in PAGES.items():
+        text = page.read_text()
+        assert render(text, names) == text, f"{page.name} drifted: run python -m tools.docs"
+
+
+def test_the_readme_is_a_manual_its_links_resolve_and_it_names_no_issue():
     text = README.read_text()
-    assert render(text) == text, "README tables drifted: run python -m tools.docs"
+    assert len(text.splitlines()) <= 400
+    assert not re.search(r"issue [0-9]", text, re.IGNORECASE)
+    for page in [README, *README.parent.glob("docs/*.md")]:
+        for target in re.findall(r"\]\(([^)#]+)(?:#[^)]*)?\)", page.read_text()):
+            if "://" not in target:
+                assert (page.parent / target).exists(), f"{page.name}: link to {target} is broken"
 
 
 def test_the_tables_name_every_topic_and_parameter():

@@ -1,7 +1,9 @@
-"""The README's topic and parameter tables, generated from the one contract and parameter table.
+"""The generated parts of the README and the docs pages: the topic and parameter tables (from the
+one contract and parameter table), the study's and the sensor sweep's tables (from their committed
+reports), the speeds (from the committed benchmark) and the layout (from the packages' docstrings).
 
-``python -m tools.docs`` rewrites them in place between their markers; a test fails when the
-README has drifted from ``msgs_schema.contract`` or ``msgs_schema.params``.
+``python -m tools.docs`` rewrites them in place between their markers; a test fails when a page
+has drifted from its source.
 """
 
 from __future__ import annotations
@@ -83,7 +85,7 @@ def sensor_block() -> str:
         return "(no committed sweep: run make study-sensors and copy out/study-sensors to docs/study/sensors)"
     lines = SENSOR_REPORT.read_text().splitlines()
     out = [ln for ln in lines if ln.startswith(("Seeds (docs/seeds.json)", "Seed "))]
-    out += ["", "![accelerometer sweep](docs/study/sensors/sweep.png)"]
+    out += ["", "![accelerometer sweep](study/sensors/sweep.png)"]
     for title in ("## Location and false alarms", "## Departures against noise density"):
         start = next(i for i, ln in enumerate(lines) if ln.startswith(title))
         first = start + 2
@@ -188,12 +190,24 @@ TABLES = {
 }
 
 
-def render(text: str) -> str:
-    """``text`` with every generated table replaced by its current form (ValueError: a marker missing)."""
-    for name, make in TABLES.items():
+DOCS = README.parent / "docs"
+PAGES = {
+    README: ("bench", "layout"),
+    DOCS / "science.md": ("study",),
+    DOCS / "graph.md": ("sensors",),
+    DOCS / "ros.md": ("topics", "parameters"),
+}
+"""Which generated blocks each page holds (each block lives on one page)."""
+
+
+def render(text: str, names: tuple[str, ...] = tuple(TABLES)) -> str:
+    """``text`` with each generated block of ``names`` replaced by its current form (ValueError: a
+    marker missing)."""
+    for name in names:
+        make = TABLES[name]
         start, end = MARK.format(name=name), END.format(name=name)
         if start not in text or end not in text:
-            raise ValueError(f"README: the markers of the {name} table are missing ({start} … {end})")
+            raise ValueError(f"the markers of the {name} block are missing ({start} … {end})")
         head, rest = text.split(start, 1)
         _, tail = rest.split(end, 1)
         text = f"{head}{start}\n{make()}\n{end}{tail}"
@@ -201,13 +215,14 @@ def render(text: str) -> str:
 
 
 def main() -> int:
-    text = README.read_text()
-    new = render(text)
-    if new != text:
-        README.write_text(new)
-        print(f"{README}: tables rewritten")
-    else:
-        print(f"{README}: tables up to date")
+    for page, names in PAGES.items():
+        text = page.read_text()
+        new = render(text, names)
+        if new != text:
+            page.write_text(new)
+            print(f"{page}: rewritten")
+        else:
+            print(f"{page}: up to date")
     return 0
 
 

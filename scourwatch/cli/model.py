@@ -13,6 +13,8 @@ from bridge_model.config import ScourState
 from scourwatch.cli.common import UsageError, load_bridge_config
 from scourwatch.studies.progress import progress
 
+CONFIG_HELP = "bridge model YAML: any key of bridge_model.config, SI units (default: the paper's bridge)"
+
 
 def cmd_modes(args: argparse.Namespace) -> int:
     from bridge_model.fem.bridge import assemble
@@ -125,7 +127,7 @@ def add_modes(sub: Any) -> None:
     )
     p.add_argument("--json", action="store_true", help="print one JSON object for the scour state")
     p.add_argument("--plot", metavar="DIR", help="write mode-shape and frequency-change PNGs to DIR")
-    p.add_argument("--config", metavar="FILE", help="bridge model YAML (defaults: SPEC §1)")
+    p.add_argument("--config", metavar="FILE", help=CONFIG_HELP)
     p.set_defaults(func=cmd_modes)
 
 
@@ -141,5 +143,5 @@ def add_simulate(sub: Any) -> None:
     p.add_argument("--integrator", default="wilson", help="wilson (θ = 1.4) or newmark")
     p.add_argument("--out", required=True, metavar="FILE.npz", help="where to write the pass")
     p.add_argument("--plot", metavar="DIR", help="write history, spectrum and vehicle/road PNGs to DIR")
-    p.add_argument("--config", metavar="FILE", help="bridge model YAML (defaults: SPEC §1)")
+    p.add_argument("--config", metavar="FILE", help=CONFIG_HELP)
     p.set_defaults(func=cmd_simulate)

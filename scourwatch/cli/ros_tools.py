@@ -79,7 +79,9 @@ def cmd_env(args: argparse.Namespace) -> int:
         print('# eval "$(scourwatch env --secure …)": your own rclpy process then joins the run over TLS')
         print("\n".join(export_lines({"ROS_DOMAIN_ID": str(domain_of(args, 42)), **exports})))
         return 0
-    print('# eval "$(scourwatch env)": your own rclpy process then stays on loopback, on this domain')
+    print('# eval "$(scourwatch env)": your own rclpy process then stays on loopback, on this domain.')
+    print("# Loopback is the Fast DDS profile's doing (every socket bound to 127.0.0.1); the rmw's own")
+    print("# range is left at SYSTEM_DEFAULT because its LOCALHOST mode still binds 0.0.0.0.")
     print("\n".join(shell_exports(domain_of(args, 42))))
     return 0
 

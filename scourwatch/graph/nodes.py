@@ -316,17 +316,24 @@ def export_lines(env: dict[str, str]) -> list[str]:
     return [f"export {k}={shlex.quote(v)}" for k, v in env.items()]
 
 
+BY_HAND_LINGER_S = 15.0
+"""The by-hand script's wait after the simulator's last pass: the locator's last decision (a
+first FE inversion takes seconds) and its alert."""
+
+
 def by_hand_script(options: RunOptions) -> str:
     """A shell script that starts the graph's nodes one by one, as ``scourwatch run`` would."""
     lines = [
         "# The graph by hand, as `scourwatch run` starts it (same parameters, same seeds, same result):",
         "# `bash` this file, or paste each command into its own shell (without the &). Consumers first;",
-        "# the simulator waits for them and exits after the last pass; Ctrl-C stops the rest.",
+        "# the simulator waits for them and exits after the last pass; this script then gives the",
+        f"# locator {BY_HAND_LINGER_S:g} s for its last decision and stops every node (Ctrl-C does too).",
         *shell_exports(options.domain_id),
     ]
     for name, argv in by_hand_commands(options):
         lines += [f"# {name}", shlex.join(argv) + " &"]
-    return "\n".join([*lines, "wait"])
+    ending = ["wait $!", f"sleep {BY_HAND_LINGER_S:g}", "kill -INT $(jobs -p) 2>/dev/null", "wait"]
+    return "\n".join([*lines, "trap 'kill -INT $(jobs -p) 2>/dev/null' INT TERM", *ending])
 
 
 def by_hand_commands(options: RunOptions) -> list[tuple[str, list[str]]]:
