@@ -27,26 +27,26 @@ test: install
 
 # Issue 7's multi-host tests: network namespaces joined by an impairing relay (root, /dev/net/tun).
 test-net: install
-	$(PY) -m pytest -q -rs -m net tests/test_net.py
+	$(PY) -m pytest -q -rs -m net tests/graph/test_net.py
 
 # Issue 18's load test: 60 passes with the sim asked for 1000× real time, nothing lost (≈ 1.5 min).
 test-load: install
-	$(PY) -m pytest -q -m load tests/test_load.py
+	$(PY) -m pytest -q -m load tests/graph/test_load.py
 
 # Issue 16: the repository as a colcon workspace (scour_msgs + scourwatch_ros), nodes run from install/.
 test-traffic: install
-	$(PY) -m pytest -q -m traffic tests/test_traffic_graph.py
+	$(PY) -m pytest -q -m traffic tests/graph/test_traffic_graph.py
 
 # Start-up without races: the graph started 30 times plainly and 20 times --secure (≈ 17 min);
 # .ci/run runs the plain 30 (≈ 10 min): the secure half still meets a Fast DDS TCP pair that never
-# matches about once in 20 starts (tests/test_startup.py).
+# matches about once in 20 starts (tests/graph/test_startup.py).
 test-startup: install
-	$(PY) -m pytest -q -m startup tests/test_startup.py
+	$(PY) -m pytest -q -m startup tests/graph/test_startup.py
 test-startup-plain: install
-	$(PY) -m pytest -q -m "startup and not startup_secure" tests/test_startup.py
+	$(PY) -m pytest -q -m "startup and not startup_secure" tests/graph/test_startup.py
 
 test-colcon: install
-	$(PY) -m pytest -q -m colcon tests/test_colcon.py
+	$(PY) -m pytest -q -m colcon tests/graph/test_colcon.py
 
 lint: install
 	$(VENV)/bin/ruff check .

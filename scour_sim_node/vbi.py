@@ -4,7 +4,8 @@ The bridge is integrated in the coordinates of *all* its modes (full order: ever
 678 active DOFs is a mode here), where Wilson-θ decouples exactly: M, C = αM + βK and the
 effective stiffness K̂ are all diagonal, so "factorising K̂ once per scour state" is the one
 eigen-decomposition, and a step costs O(n) plus the contact terms. The result equals the
-physical-coordinate scheme to round-off (tests/test_vbi.py checks it against DirectStepper).
+physical-coordinate scheme to round-off (tests/unit/scour_sim_node/test_vbi.py checks it against
+DirectStepper).
 
 Coupling (paper §2.3): within each step the truck is advanced on the road plus deck deflection under
 its tyres, its tyre forces are applied to the deck through the Hermite shape functions of the

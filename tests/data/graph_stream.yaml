@@ -1,4 +1,4 @@
-# Five minutes of mixed traffic at 300 vehicles/h, healthy (tests/test_stream_graph.py).
+# Five minutes of mixed traffic at 300 vehicles/h, healthy (tests/graph/test_stream_graph.py).
 seed: 21
 traffic:
   duration_s: 300

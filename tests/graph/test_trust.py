@@ -19,9 +19,9 @@ from msgs_schema.records import Alert
 from scour_ros.runtime import seconds_to_stamp
 from scourwatch.security.keys import KeyDir
 from scourwatch.security.placement import Placement, node_params
-from tests.test_graph import SCOURWATCH, domain, env, when_logged
+from tests.support.graph import SCOURWATCH, domain, env, when_logged
+from tests.support.paths import ROOT
 
-ROOT = Path(__file__).resolve().parent.parent
 SCENARIO, PARAMS = ROOT / "scenarios" / "default.yaml", ROOT / "config" / "params.yaml"
 HOSTS = ["hub", "s1", "s2", "s3", "s4"]
 
@@ -95,7 +95,7 @@ def test_echo_prints_an_unsigned_or_forged_alert_as_untrusted_never_as_scour():
     from scour_msgs.msg import ScourAlert
 
     from scourwatch.live.echo import alert_document
-    from tests.forge_alert import fake
+    from tests.support.forge_alert import fake
 
     key = signing.new_key()
     trusted = {"hub": key.public_key()}
@@ -130,7 +130,7 @@ def test_a_forged_alert_on_the_locators_host_is_untrusted_in_echo_and_flagged_in
 
     def forge() -> None:  # echo, the recorder and the launcher's monitor: 3 readers
         forged["r"] = subprocess.run(
-            [sys.executable, "-m", "tests.forge_alert", "3", "local"],
+            [sys.executable, "-m", "tests.support.forge_alert", "3", "local"],
             capture_output=True, text=True, timeout=120, env=e, cwd=ROOT,
         )  # fmt: skip
 
@@ -173,7 +173,7 @@ def test_a_forged_alert_on_the_locators_host_is_untrusted_in_echo_and_flagged_in
     info = subprocess.run([*SCOURWATCH, "bag", "info", str(bag)], capture_output=True, text=True, env=e)
     assert "1 trusted, 2 flagged" in info.stdout and info.stdout.count("UNTRUSTED /scour/alerts") == 2
     # The signature really covers the recorded alert: re-verified from the bag's own bytes.
-    from tests.test_bags import rosbags_messages
+    from tests.support.bags import rosbags_messages
 
     recorded = [m for t, m in rosbags_messages(bag) if t == "/scour/alerts"]
     local = signing.load_trusted(Path(os.environ["SCOURWATCH_KEYS"]) / "alert_signers.json")

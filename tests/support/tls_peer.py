@@ -1,4 +1,4 @@
-"""One DDS participant for tests/test_secure.py: publishes or receives the contract's raw S1
+"""One DDS participant for tests/graph/test_secure.py: publishes or receives the contract's raw S1
 topic (scour_msgs/AccelBlock) under whatever FASTRTPS_DEFAULT_PROFILES_FILE it was given, then
 prints one JSON line: what it published or received."""
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,9 +15,9 @@ from scour_sim_node.config import PassSpec, SimulationConfig
 from scour_sim_node.modal import free_decay, modal_basis
 from scour_sim_node.site import FrostConfig, SiteConfig, frost_layers, simulate_weather, stefan_depth_m
 from scour_sim_node.vbi import Pass, bridge_dynamics, free_vibration
+from tests.support.paths import ROOT
 
 SITES = ("sites/mild.yaml", "sites/continental.yaml")
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_stefan_frost_and_thaw_by_hand() -> None:

@@ -16,21 +16,20 @@ import numpy as np
 import pytest
 
 from msgs_schema import contract
-from tests.domains import fresh_domain
+from tests.support.bags import rosbags_messages
+from tests.support.domains import fresh_domain
 
 pytest.importorskip("rclpy", reason="ROS 2 (make install) is needed for bag tests")
 pytest.importorskip("scour_msgs", reason="scour_msgs is built by make install")
 
 from rosbags.rosbag2 import Reader
-from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from scour_sim_node.config import SimulationConfig
 from scour_sim_node.vbi import Pass
 from scourwatch.bag import rosbag2
 from scourwatch.graph.scenario import Scenario
+from tests.support.paths import DATA, ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
-DATA = Path(__file__).parent / "data"
 SAMPLE = ROOT / "bags" / "sample"
 SCOURWATCH = [sys.executable, "-m", "scourwatch"]
 
@@ -77,20 +76,6 @@ def empty_in_a_pass_run() -> set[str]:
     empty.add(contract.IDENTITY.name)
     empty |= {contract.temperature(t).name for t in contract.THERMOMETERS}
     return empty | {contract.episodes(s).name for s in contract.SENSORS} | {contract.VEHICLE_TRUTH.name}
-
-
-def rosbags_messages(bag: Path) -> list[tuple[str, object]]:
-    store = get_typestore(Stores.ROS2_JAZZY)
-    out = []
-    with Reader(bag) as reader:
-        types = {}
-        for c in reader.connections:
-            if c.msgtype.startswith("scour_msgs/"):
-                types.update(get_types_from_msg(c.msgdef.data, c.msgtype))
-        store.register(types)
-        for c, _, raw in reader.messages():
-            out.append((c.topic, store.deserialize_cdr(raw, c.msgtype)))
-    return out
 
 
 def mcap_ros2_messages(bag: Path) -> list[tuple[str, object]]:

@@ -1,4 +1,4 @@
-"""A rogue participant for tests/test_net.py: on the lab's subnet with the domain id, it listens to
+"""A rogue participant for tests/graph/test_net.py: on the lab's subnet with the domain id, it listens to
 every sensor topic (raw and noisy) and to the alerts, and publishes fake "scour at pier" alerts
 once a second (unsigned and forged), under whatever DDS profile it was given (plain UDP, or TLS
 with another CA's certificate). Every second it writes what it got to the JSON file argv[1]."""
@@ -15,7 +15,7 @@ from scour_msgs.msg import AccelBlock, ScourAlert
 
 from msgs_schema import contract, signing
 from scour_ros.runtime import qos_profile, seconds_to_stamp
-from tests.forge_alert import fake
+from tests.support.forge_alert import fake
 
 
 def main() -> None:

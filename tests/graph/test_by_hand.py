@@ -22,15 +22,15 @@ from pathlib import Path
 import pytest
 import yaml
 
-from tests.domains import fresh_domain
+from tests.support.domains import fresh_domain
 
 pytest.importorskip("rclpy", reason="ROS 2 (make install) is needed for graph tests")
 pytest.importorskip("scour_msgs", reason="scour_msgs is built by make install")
 
 from msgs_schema.records import Alert
 from scourwatch.bag.rosbag2 import decoded
+from tests.support.paths import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 SAMPLE = ROOT / "bags" / "sample"
 SCENARIO = ROOT / "bags" / "sample_scenario.yaml"
 PARAMS = ROOT / "bags" / "sample_params.yaml"

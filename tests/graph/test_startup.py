@@ -23,14 +23,14 @@ from pathlib import Path
 import pytest
 import yaml
 
-from tests.domains import fresh_domain
+from tests.support.domains import fresh_domain
+from tests.support.paths import ROOT
 
 pytest.importorskip("rclpy", reason="ROS 2 (make install) is needed for graph tests")
 pytest.importorskip("scour_msgs", reason="scour_msgs is built by make install")
 
 pytestmark = pytest.mark.startup
 
-ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "tests" / "data" / "graph_startup.yaml"
 PARAMS = ROOT / "tests" / "data" / "params_short.yaml"
 PLAIN_STARTS, SECURE_STARTS = 30, 20

@@ -9,18 +9,19 @@ from pathlib import Path
 import pytest
 
 from msgs_schema import contract
-from tests.test_graph import DATA, run
+from tests.support.graph import DATA, run
+from tests.support.paths import ROOT
 
 pytest.importorskip("rclpy", reason="ROS 2 (make install) is needed for graph tests")
 pytest.importorskip("scour_msgs", reason="scour_msgs is built by make install")
 
-SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
+SCENARIOS = ROOT / "scenarios"
 
 
 def _read_bag(bag: Path) -> dict[str, list]:
     """Every message of the bag by topic, decoded by rosbags (the independent reader) with the
     definitions the bag carries."""
-    from tests.test_bags import rosbags_messages
+    from tests.support.bags import rosbags_messages
 
     out: dict[str, list] = {}
     for topic, msg in rosbags_messages(bag):

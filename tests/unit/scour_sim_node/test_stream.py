@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,6 +13,7 @@ from scour_sim_node.road import generate_profile
 from scour_sim_node.stream import Stream, StreamVehicle
 from scour_sim_node.vbi import Pass
 from scour_sim_node.vehicle import Vehicle
+from tests.support.paths import ROOT
 
 SIM = SimulationConfig(approach_m=20.0, free_vibration_s=2.0)
 
@@ -236,7 +236,7 @@ def test_the_shipped_traffic_scenarios_read_and_round_trip(tmp_path) -> None:
 
     from scourwatch.graph.scenario import Scenario
 
-    root = Path(__file__).resolve().parent.parent / "scenarios"
+    root = ROOT / "scenarios"
     healthy, pier = (Scenario.from_yaml(root / f"{n}.yaml") for n in ("traffic", "traffic_pier"))
     for s in (healthy, pier):
         assert s.stream and s.passes == () and s.baseline_passes == 20
@@ -257,7 +257,7 @@ def test_a_stream_s_locator_gets_the_stream_alarm_unless_the_params_file_says_ot
     from scourwatch.graph.nodes import node_commands
     from scourwatch.graph.scenario import Scenario
 
-    root = Path(__file__).resolve().parent.parent / "scenarios"
+    root = ROOT / "scenarios"
     stream = Scenario.from_yaml(root / "traffic.yaml")
     cmds = dict(node_commands(root / "traffic.yaml", stream, None, None, {}))
     assert (STREAM_FALSE_ALARM_RATE, STREAM_PERSIST) == (1e-6, 2)

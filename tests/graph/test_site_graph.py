@@ -9,12 +9,11 @@ import json
 import shlex
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-from tests.domains import fresh_domain
+from tests.support.domains import fresh_domain
 
 pytest.importorskip("rclpy", reason="ROS 2 (make install) is needed for graph tests")
 pytest.importorskip("scour_msgs", reason="scour_msgs is built by make install")
@@ -25,8 +24,8 @@ from rosbags.typesys import Stores, get_typestore
 from msgs_schema.records import Alert
 from scour_sim_node.site import site_readings
 from scourwatch.graph.scenario import Scenario
+from tests.support.paths import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 FORTNIGHT = ROOT / "scenarios" / "fortnight.yaml"
 SCOURWATCH = [sys.executable, "-m", "scourwatch"]
 

@@ -23,11 +23,11 @@ import pytest
 
 from scourwatch.security.keys import KeyDir, KeysError, verify_peer
 from scourwatch.security.tls_profile import tls_profile
-from tests.needs import require
-from tests.test_graph import SCOURWATCH, domain
+from tests.support.graph import SCOURWATCH, domain
+from tests.support.needs import require
+from tests.support.paths import ROOT, SUPPORT
 
-PEER = Path(__file__).with_name("tls_peer.py")
-ROOT = Path(__file__).resolve().parent.parent
+PEER = SUPPORT / "tls_peer.py"
 
 
 def keys(*args: str) -> subprocess.CompletedProcess:

@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 
 from msgs_schema import contract
-from tests.needs import require
-from tests.test_graph import DATA, SCOURWATCH, domain, env, run, when_logged
+from tests.support.graph import DATA, SCOURWATCH, domain, env, run, when_logged
+from tests.support.needs import require
 
 pytest.importorskip("rclpy", reason="ROS 2 (make install) is needed for graph tests")
 pytest.importorskip("scour_msgs", reason="scour_msgs is built by make install")

@@ -15,7 +15,8 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+from tests.support.paths import ROOT
+
 EXECUTABLES = ("scour_sim", "scour_sensor", "scour_locator", "scour_record", "scour_replay", "scour_foxglove",
                "scourwatch")  # fmt: skip
 

@@ -1,6 +1,6 @@
 """Issue 7: the graph across hosts. Each sensor node on its own host (a network namespace), the sim,
 locator, recorder and launcher on another, DDS over impaired links only (5 % loss, 50 ms delay,
-each way; tests/netlab.py). `make test-net` runs these; they need root and /dev/net/tun and skip,
+each way; tests/support/netlab.py). `make test-net` runs these; they need root and /dev/net/tun and skip,
 saying why, where they cannot run."""
 
 import json
@@ -15,9 +15,10 @@ import pytest
 
 from scourwatch.security.keys import KeyDir
 from scourwatch.security.tls_profile import tls_profile
-from tests.needs import require
-from tests.netlab import Lab, payload, socket_bytes, unavailable
-from tests.test_graph import DATA, SCOURWATCH, domain, when_logged
+from tests.support.graph import DATA, SCOURWATCH, domain, when_logged
+from tests.support.needs import require
+from tests.support.netlab import Lab, payload, socket_bytes, unavailable
+from tests.support.paths import ROOT
 
 pytestmark = pytest.mark.net
 REASON = unavailable()
@@ -25,12 +26,12 @@ REASON = unavailable()
 
 @pytest.fixture(autouse=True)
 def _lab_possible() -> None:
-    """Every test here needs the namespaces (under CI their absence fails: ``tests.needs``)."""
+    """Every test here needs the namespaces (under CI their absence fails: ``tests.support.needs``)."""
     require(REASON)
 
 
 HOSTS = ["hub", "s1", "s2", "s3", "s4"]
-UDP_PROFILE = Path(__file__).parent.parent / "scour_ros" / "fastdds_udp.xml"
+UDP_PROFILE = ROOT / "scour_ros" / "fastdds_udp.xml"
 
 
 def net_env() -> dict[str, str]:
@@ -147,8 +148,8 @@ def _start_rogues(lab: Lab, tmp_path: Path, dom: str, plan_file: Path, rogue_dir
     ]:  # fmt: skip
         out = tmp_path / f"rogue_{name}.json"
         procs.append((name, out, subprocess.Popen(
-            [*lab.prefix("rogue"), sys.executable, "-m", "tests.rogue_host", str(out), "300"],
-            env=e, cwd=Path(__file__).parent.parent, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT,
+            [*lab.prefix("rogue"), sys.executable, "-m", "tests.support.rogue_host", str(out), "300"],
+            env=e, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT,
         )))  # fmt: skip
     return procs
 

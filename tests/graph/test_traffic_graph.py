@@ -10,12 +10,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tests.test_graph import SCOURWATCH, domain, env
+from tests.support.graph import SCOURWATCH, domain, env
+from tests.support.paths import ROOT
 
 pytest.importorskip("rclpy", reason="ROS 2 (make install) is needed for graph tests")
 pytest.importorskip("scour_msgs", reason="scour_msgs is built by make install")
 
-SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
+SCENARIOS = ROOT / "scenarios"
 pytestmark = pytest.mark.traffic
 
 

@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from tests.test_graph import DATA, run
+from tests.support.graph import DATA, run
 
 pytestmark = pytest.mark.load
 

@@ -3,7 +3,7 @@ participants (Fast DDS keeps a dead process's endpoints in discovery until their
 a replay once counted a finished test's sensors as its readers and played into the void).
 
 The counter lives in the environment, so it is one counter however often this module is imported
-(``tests.domains`` and ``domains``). Domains 1–89: 90–98 are test_flow's, 91 the in-process default.
+(``tests.support.domains`` and ``domains``). Domains 1–89: 90–98 are test_flow's, 91 the in-process default.
 """
 
 import os

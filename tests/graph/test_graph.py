@@ -6,61 +6,18 @@ import shutil
 import signal
 import subprocess
 import sys
-import threading
 import time
 from pathlib import Path
 
 import pytest
 
 from bridge_model.names import SUPPORTS
-from tests.domains import fresh_domain
-from tests.needs import require
-
-DATA = Path(__file__).parent / "data"
-SCOURWATCH = [sys.executable, "-m", "scourwatch"]
+from tests.support.graph import DATA, SCOURWATCH, domain, env, run, when_logged
+from tests.support.needs import require
+from tests.support.paths import ROOT
 
 rclpy = pytest.importorskip("rclpy", reason="ROS 2 (make install) is needed for graph tests")
 pytest.importorskip("scour_msgs", reason="scour_msgs is built by make install")
-
-
-def domain() -> str:
-    """A fresh ROS domain for each graph run, so concurrent runs never hear each other."""
-    return fresh_domain()
-
-
-def env() -> dict[str, str]:
-    e = dict(os.environ)
-    e["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    return e
-
-
-def when_logged(log: Path, text: str, action, timeout_s: float = 300.0) -> threading.Thread:
-    """Run ``action`` (once) as soon as ``text`` appears in ``log``, from a background thread: how
-    graph tests inject a fault at a given point of a running scenario."""
-
-    def watch() -> None:
-        deadline = time.monotonic() + timeout_s
-        while time.monotonic() < deadline:
-            if log.exists() and text in log.read_text(errors="replace"):
-                action()
-                return
-            time.sleep(0.05)
-
-    t = threading.Thread(target=watch, daemon=True)
-    t.start()
-    return t
-
-
-def run(
-    tmp_path: Path, scenario: str, *extra: str, timeout: float = 600, domain_id: str | None = None
-) -> tuple[subprocess.CompletedProcess, list]:
-    alerts = tmp_path / "alerts.json"
-    cmd = [*SCOURWATCH, "run", "--scenario", str(DATA / scenario), "--alerts-json", str(alerts),
-           "--domain-id", domain_id or domain(), "--log-dir", str(tmp_path / "logs"),
-           "--stats-dir", str(tmp_path / "stats"), *extra]  # fmt: skip
-    r = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env())
-    data = json.loads(alerts.read_text()) if alerts.exists() else None
-    return r, data
 
 
 def _rebased_depths_of_5m() -> dict[str, float]:
@@ -96,7 +53,7 @@ def test_scenarios_a_to_d_are_located_and_healthy_passes_are_not(tmp_path):
             [*SCOURWATCH, "echo", "/scour/alerts", "--count", "1", "--timeout", "120"],
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=e,
         )  # fmt: skip
-        example = Path(__file__).parents[1] / "examples" / "alert_subscriber.py"
+        example = ROOT / "examples" / "alert_subscriber.py"
         late["example"] = subprocess.Popen(
             [sys.executable, str(example), "--count", "1"],
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=e,

@@ -3,6 +3,7 @@
 import io
 
 from scourwatch.studies.progress import LineProgress, progress
+from tests.support.paths import ROOT
 
 
 def test_progress_into_a_file_is_ten_lines_without_carriage_returns():
@@ -46,11 +47,10 @@ def test_the_foxglove_layout_only_reads_topics_the_bridge_serves():
     """docs/foxglove_layout.json: every panel's topic is a recorded contract topic or a live spectrum."""
     import json
     import re
-    from pathlib import Path
 
     from msgs_schema import contract
 
-    layout = json.loads((Path(__file__).parents[1] / "docs" / "foxglove_layout.json").read_text())
+    layout = json.loads((ROOT / "docs" / "foxglove_layout.json").read_text())
     served = {t.name for t in contract.all_topics() if t.recorded}
     served |= {f"/foxglove/spectrum/{s}" for s in contract.SENSORS}
     paths = re.findall(r'"(?:value|topicPath|topicToRender)": "(/[^"]*)"', json.dumps(layout))

@@ -1,5 +1,5 @@
 """A rogue process on the locator's own host (valid transport, no locator key) for
-tests/test_trust.py: publishes two fake "scour at pier" alerts on /scour/alerts — one unsigned,
+tests/graph/test_trust.py: publishes two fake "scour at pier" alerts on /scour/alerts — one unsigned,
 one signed by a key of its own under the locator's signer name — once ``readers`` subscribers
 have matched, stays long enough for them to be delivered, then prints one JSON line."""
 

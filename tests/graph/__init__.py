@@ -1,0 +1,1 @@
+"""The node graph as real processes over DDS (and across network namespaces, TLS, colcon)."""

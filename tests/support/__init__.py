@@ -1,0 +1,1 @@
+"""What the tests share: fresh domains, requirements, network labs, rogue and TLS peers."""

@@ -1,0 +1,1 @@
+"""Unit tests of ``bridge_model``."""

@@ -1,0 +1,1 @@
+"""Unit tests of ``scour_ros``."""
