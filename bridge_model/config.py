@@ -18,10 +18,11 @@ from typing import Any, TypeVar
 import numpy as np
 import yaml
 
+from bridge_model.errors import UserError
 from bridge_model.names import SUPPORTS
 
 
-class ConfigError(ValueError):
+class ConfigError(UserError, ValueError):
     """A configuration value is missing, unknown, of the wrong type or out of range."""
 
 

@@ -15,10 +15,11 @@ from typing import Any
 
 import yaml
 
+from bridge_model.errors import UserError
 from bridge_model.names import SENSOR_NAMES
 
 
-class ParamError(ValueError):
+class ParamError(UserError, ValueError):
     """A parameter (file) that cannot be used; the message names the field."""
 
 

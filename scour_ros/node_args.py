@@ -16,6 +16,7 @@ from typing import Any
 
 import yaml
 
+from bridge_model.errors import UserError
 from msgs_schema import params
 from msgs_schema.params import NODES, Param, ParamError
 
@@ -55,7 +56,7 @@ EXAMPLES: dict[str, list[str]] = {
 }
 
 
-class ArgsError(ValueError):
+class ArgsError(UserError, ValueError):
     """A command line the node cannot start from; the message names what is wrong."""
 
 

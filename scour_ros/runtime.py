@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from bridge_model.errors import UserError
 from msgs_schema.contract import Qos
 
 LOCALHOST_PROFILE = Path(__file__).with_name("fastdds_localhost.xml")
@@ -137,6 +138,10 @@ def spin_node(
             code = int(node.run() or 0)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except UserError as exc:  # a bad scenario, parameter or file: the user's to fix, exit 2
+        name = getattr(node, "get_name", lambda: kind or "node")()
+        print(f"{name}: error: {exc}", file=sys.stderr)
+        code = 2
     except Exception as exc:  # a node that dies says why, in one line, and exits non-zero
         name = getattr(node, "get_name", lambda: kind or "node")()
         print(f"{name}: fatal: {type(exc).__name__}: {exc}", file=sys.stderr)

@@ -25,11 +25,13 @@ from typing import Any
 
 import yaml
 
+from bridge_model.errors import UserError
+
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 ROS_DISTRO = "jazzy"
 
 
-class BagError(Exception):
+class BagError(UserError):
     """The folder is not a readable bag; the message says what is wrong and where (one line)."""
 
 

@@ -12,11 +12,12 @@ from collections.abc import Callable
 from typing import ClassVar, NoReturn
 
 from bridge_model.config import BridgeConfig
+from bridge_model.errors import UserError
 
 EXIT_USAGE = 2
 
 
-class UsageError(Exception):
+class UsageError(UserError):
     """Raised for bad command-line input; reported as one line, exit status 2."""
 
     def __init__(self, message: str, prog: str = "scourwatch") -> None:

@@ -8,11 +8,9 @@ import os
 import sys
 from collections.abc import Callable, Sequence
 
-from bridge_model.config import ConfigError
-from msgs_schema.params import ParamError
-from scourwatch.bag.rosbag2 import BagError
+from bridge_model.errors import UserError
 from scourwatch.cli.bag import add_bag, add_plot
-from scourwatch.cli.common import EXIT_USAGE, Parser, UsageError
+from scourwatch.cli.common import EXIT_USAGE, Parser
 from scourwatch.cli.graph import add_run, add_soak
 from scourwatch.cli.keys import add_keys
 from scourwatch.cli.model import add_modes, add_simulate
@@ -45,11 +43,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = parser.parse_args(argv)
         func: Callable[[argparse.Namespace], int] = args.func
         return func(args)
-    except UsageError as exc:
-        print(f"{exc.prog}: error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
-    except (ConfigError, BagError, ParamError) as exc:
-        print(f"scourwatch: error: {exc}", file=sys.stderr)
+    except UserError as exc:  # every package's user error, caught here once: one line, exit 2
+        print(f"{getattr(exc, 'prog', 'scourwatch')}: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
         print("scourwatch: interrupted", file=sys.stderr)

@@ -3,15 +3,37 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import json
 import os
 import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+from bridge_model.config import ConfigError
 from scourwatch.cli.common import EXIT_USAGE, Parser, UsageError, ledger_line
+
+STUDY_FLAGS = {
+    "passes": "--passes", "baseline_passes": "--baseline-passes", "bridges": "--bridges",
+    "location_log10_odds": "--location-odds", "noise_density_ug": "--noise-density",
+    "axle_jitter_s": "--axle-jitter", "departures": "--departures", "truth": "--truth",
+}  # fmt: skip
+"""StudyConfig's fields as the flags that set them."""
+
+
+@contextlib.contextmanager
+def study_flags() -> Iterator[None]:
+    """A StudyConfig error as the user typed it: ``study: --passes = 0: must be ≥ 1``."""
+    try:
+        yield
+    except ConfigError as exc:
+        field, _, rest = str(exc).partition(" = ")
+        raise UsageError(
+            f"study: {STUDY_FLAGS.get(field, field)} = {rest}" if rest else f"study: {exc}"
+        ) from None
 
 
 def cmd_study(args: argparse.Namespace) -> int:
@@ -20,38 +42,27 @@ def cmd_study(args: argparse.Namespace) -> int:
     from scourwatch.studies.study import StudyConfig, dask_runner, local_runner, run_study, save_results
     from scourwatch.studies.study_report import write_report
 
-    if args.passes < 1 or args.baseline_passes < 2:
-        raise UsageError("study: --passes must be ≥ 1 and --baseline-passes ≥ 2")
     if args.workers is not None and args.workers < 1:
         raise UsageError("study: --workers must be ≥ 1")
-    config = StudyConfig(
-        passes=args.passes,
-        seed=args.seed,
-        baseline_passes=args.baseline_passes,
-        ssi=not args.no_ssi,
-        false_alarm_rate=args.false_alarm_rate,
-        truth=args.truth,
-        bridges=args.bridges,
-    )
-    if args.location_odds is not None:
-        if not 0.0 <= args.location_odds <= 50.0:
-            raise UsageError(f"study: --location-odds {args.location_odds:g}: must be in [0, 50]")
-        config = dataclasses.replace(config, location_log10_odds=args.location_odds)
-    if args.bridges < 1:
-        raise UsageError("study: --bridges must be ≥ 1")
     densities = list(args.noise_density or [])
-    try:
-        config = dataclasses.replace(
-            config,
+    # StudyConfig checks every value (its error names the flag here); a sweep's densities too,
+    # before anything runs.
+    with study_flags():
+        config = StudyConfig(
+            passes=args.passes,
+            seed=args.seed,
+            baseline_passes=args.baseline_passes,
+            ssi=not args.no_ssi,
+            false_alarm_rate=args.false_alarm_rate,
+            truth=args.truth,
+            bridges=args.bridges,
             noise_density_ug=densities[0] if len(densities) == 1 else 0.0,
             departures=args.departures,
             axle_jitter_s=args.axle_jitter,
+            **({} if args.location_odds is None else {"location_log10_odds": args.location_odds}),
         )
         for d in densities:
-            if not 0 < d <= 1e5:
-                raise ValueError(f"--noise-density {d:g}: must be a positive density in µg/√Hz")
-    except ValueError as exc:
-        raise UsageError(f"study: {exc}") from None
+            dataclasses.replace(config, noise_density_ug=d)
     out = Path(args.out)
     config = dataclasses.replace(config, seeds_line=ledger_line(args, [config.seed], "scourwatch study"))
     t0 = time.perf_counter()

@@ -29,6 +29,7 @@ from cryptography.hazmat.primitives.asymmetric import ec
 from cryptography.hazmat.primitives.asymmetric.ed25519 import Ed25519PrivateKey
 from cryptography.x509.oid import ExtendedKeyUsageOID, NameOID
 
+from bridge_model.errors import UserError
 from msgs_schema import signing
 from msgs_schema.identity import verify_peer
 
@@ -42,7 +43,7 @@ HOST_DAYS = 365
 CRL_DAYS = 30
 
 
-class KeysError(ValueError):
+class KeysError(UserError, ValueError):
     """A key directory used wrongly (no CA yet, a host issued twice, an unknown host, …)."""
 
 

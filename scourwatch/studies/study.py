@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from bridge_model.config import SOIL_PROFILES, BridgeConfig, Factors, ScourState
+from bridge_model.config import SOIL_PROFILES, BridgeConfig, ConfigError, Factors, ScourState
 from bridge_model.fem.bridge import assemble
 from bridge_model.fem.modes import summarise
 from bridge_model.names import LOCATIONS as ALL_LOCATIONS
@@ -101,25 +101,36 @@ class StudyConfig:
     alone, leaves it out."""
 
     def __post_init__(self) -> None:
-        if self.passes < 1 or self.baseline_passes < 2:
-            raise ValueError("passes must be ≥ 1 and baseline_passes ≥ 2")
+        if self.passes < 1:
+            raise ConfigError(f"passes = {self.passes}: must be ≥ 1")
+        if self.baseline_passes < 2:
+            raise ConfigError(f"baseline_passes = {self.baseline_passes}: must be ≥ 2")
         if self.truth not in TRUTH_MODES:
-            raise ValueError(f"truth = {self.truth!r}: choose {' or '.join(TRUTH_MODES)}")
+            raise ConfigError(f"truth = {self.truth!r}: choose {' or '.join(TRUTH_MODES)}")
         if self.bridges < 1:
-            raise ValueError(f"bridges = {self.bridges}: must be ≥ 1")
+            raise ConfigError(f"bridges = {self.bridges}: must be ≥ 1")
         if not 0.0 <= self.healthy_share < 1.0:
-            raise ValueError(f"healthy_share = {self.healthy_share}: must be in [0, 1)")
+            raise ConfigError(f"healthy_share = {self.healthy_share}: must be in [0, 1)")
         if self.departures not in DEPARTURE_SOURCES:
-            raise ValueError(f"departures = {self.departures!r}: choose {' or '.join(DEPARTURE_SOURCES)}")
-        SensorSpec(self.noise_density_ug)  # its checks
-        AxleDetectorConfig(self.axle_jitter_s)
+            raise ConfigError(f"departures = {self.departures!r}: choose {' or '.join(DEPARTURE_SOURCES)}")
+        if not 0.0 <= self.location_log10_odds <= 50.0:
+            raise ConfigError(f"location_log10_odds = {self.location_log10_odds:g}: must be in [0, 50]")
+        if not (self.noise_density_ug == 0.0 or 0.0 < self.noise_density_ug <= 1e5):
+            raise ConfigError(
+                f"noise_density_ug = {self.noise_density_ug:g}: must be a density in (0, 1e5] µg/√Hz"
+            )
+        try:
+            SensorSpec(self.noise_density_ug)  # its checks
+            AxleDetectorConfig(self.axle_jitter_s)
+        except ValueError as exc:
+            raise ConfigError(str(exc)) from None
 
     @property
     def n_bridges(self) -> int:
         return self.bridges if self.truth == "random" else 1
         bad = set(self.locations) - set(LOCATIONS)
         if bad:
-            raise ValueError(f"unknown locations {sorted(bad)}: choose from {', '.join(LOCATIONS)}")
+            raise ConfigError(f"unknown locations {sorted(bad)}: choose from {', '.join(LOCATIONS)}")
 
 
 @dataclass(frozen=True)
