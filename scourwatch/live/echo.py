@@ -22,6 +22,7 @@ from typing import Any
 import yaml
 
 from msgs_schema import contract, signing
+from msgs_schema.records import LOCATION_CODE
 from scour_ros.runtime import localhost_defaults
 
 
@@ -48,14 +49,31 @@ def to_yaml(msg: Any, arrays: bool = True) -> str:
     return yaml.safe_dump(to_plain(msg, arrays), sort_keys=False, allow_unicode=True, width=100)
 
 
+def alert_plain(msg: Any, arrays: bool = True) -> dict[str, Any]:
+    """An alert's fields, readable: its location code followed by its name, the signature as one
+    hex string (not a list of 64 numbers)."""
+    names = {code: name for name, code in LOCATION_CODE.items()}
+    out: dict[str, Any] = {}
+    for k, v in to_plain(msg, arrays).items():
+        out[k] = v
+        if k == "location":
+            out["location_name"] = names.get(int(v), "unknown")
+    out["signature"] = bytes(msg.signature).hex()
+    return out
+
+
 def alert_document(msg: Any, trusted: dict[str, Any], arrays: bool = True) -> str:
     """An alert as ``echo`` prints it: the message if a trusted signer signed it, else its verdict
     with what it claimed set apart (a reader of ``location`` finds none)."""
     verdict = signing.check(msg, trusted)
+
+    def dump(doc: Any) -> str:
+        return yaml.safe_dump(doc, sort_keys=False, allow_unicode=True, width=150)
+
     if verdict.trusted:
-        return f"# {verdict.label()}\n" + to_yaml(msg, arrays)
-    doc = {"trust": f"UNTRUSTED: {verdict.reason}", "claimed": to_plain(msg, arrays)}
-    return f"# {verdict.label()}\n" + yaml.safe_dump(doc, sort_keys=False, allow_unicode=True, width=100)
+        return f"# {verdict.label()}\n" + dump(alert_plain(msg, arrays))
+    doc = {"trust": f"UNTRUSTED: {verdict.reason}", "claimed": alert_plain(msg, arrays)}
+    return f"# {verdict.label()}\n" + dump(doc)
 
 
 def contract_topic(name: str) -> contract.Topic:
@@ -88,6 +106,8 @@ def echo(
     entry = contract_topic(topic)
     is_alert = entry.name == contract.ALERTS.name
     rclpy = _init(domain_id)
+    from rclpy.executors import ExternalShutdownException
+
     from scour_ros.runtime import qos_profile
 
     got = 0
@@ -107,7 +127,7 @@ def echo(
             if deadline is not None and time.monotonic() >= deadline:
                 break
             rclpy.spin_once(node, timeout_sec=0.1)
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, ExternalShutdownException):  # Ctrl-C, or rclpy's handler of SIGINT
         pass
     finally:
         rclpy.try_shutdown()
@@ -124,9 +144,16 @@ class TopicInfo:
     """Messages per second received over the listening time (NaN: not a contract topic)."""
 
 
+DISCOVERY_QUIET_S = 1.5
+"""``topics``: discovery is taken as done once no new topic has appeared for this long."""
+DISCOVERY_MAX_S = 15.0
+
+
 def topics(domain_id: int, listen_s: float = 3.0) -> list[TopicInfo]:
     """Every topic seen on the domain, with its publishers, subscribers and (for the contract's
-    topics) the message rate heard over ``listen_s``."""
+    topics) the message rate heard over ``listen_s``. Discovery comes first: until no new topic
+    has appeared for ``DISCOVERY_QUIET_S`` (at most ``DISCOVERY_MAX_S``); the latched history a
+    transient-local topic replays on matching arrives then and is not counted as rate."""
     rclpy = _init(domain_id)
     from scour_ros.runtime import qos_profile
 
@@ -140,6 +167,8 @@ def topics(domain_id: int, listen_s: float = 3.0) -> list[TopicInfo]:
                 counts[name] += 1
 
             node.create_subscription(contract.message_type(t.type), t.name, on_msg, qos_profile(t.qos))
+        _discover(rclpy, node)
+        counts = dict.fromkeys(counts, 0)
         start = time.monotonic()
         while time.monotonic() - start < listen_s:
             rclpy.spin_once(node, timeout_sec=0.1)
@@ -155,3 +184,14 @@ def topics(domain_id: int, listen_s: float = 3.0) -> list[TopicInfo]:
     finally:
         rclpy.try_shutdown()
     return seen
+
+
+def _discover(rclpy: Any, node: Any) -> None:
+    """Spin until the graph's topics (with their publisher counts) stop changing."""
+    t0 = last_change = time.monotonic()
+    known: set[tuple[str, int]] = set()
+    while time.monotonic() - last_change < DISCOVERY_QUIET_S and time.monotonic() - t0 < DISCOVERY_MAX_S:
+        rclpy.spin_once(node, timeout_sec=0.1)
+        now = {(name, node.count_publishers(name)) for name, _ in node.get_topic_names_and_types()}
+        if now != known:
+            known, last_change = now, time.monotonic()
