@@ -227,3 +227,9 @@ def message_type(type_name: str) -> Any:
     """The Python class of a ROS type name such as 'scour_msgs/msg/AccelBlock'."""
     pkg, kind, name = type_name.split("/")
     return getattr(importlib.import_module(f"{pkg}.{kind}"), name)
+
+
+EXIT_GRAPH_INCOMPLETE = 75
+"""A producer's exit status when its readers never all appeared and it had published nothing
+(EX_TEMPFAIL): the launcher may start it again, which renews every DDS link to it (under TLS a
+link between two participants was seen, about once in 20 start-ups, never to complete)."""

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from bridge_model.errors import UserError
-from msgs_schema.contract import Qos
+from msgs_schema.contract import EXIT_GRAPH_INCOMPLETE, Qos
 
 LOCALHOST_PROFILE = Path(__file__).with_name("fastdds_localhost.xml")
 """Fast DDS profile: shared memory + UDP on 127.0.0.1 only."""
@@ -89,6 +89,10 @@ class publishing:
                 raise KeyboardInterrupt
 
 
+class GraphIncomplete(TimeoutError):
+    """A producer's readers did not all appear in time; nothing was published."""
+
+
 def spin_node(
     make_node: Callable[[], Any],
     args: Sequence[str] | None = None,
@@ -138,6 +142,10 @@ def spin_node(
             code = int(node.run() or 0)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except GraphIncomplete as exc:  # nothing published yet: the launcher may start it again
+        name = getattr(node, "get_name", lambda: kind or "node")()
+        print(f"{name}: graph incomplete: {exc}", file=sys.stderr)
+        code = EXIT_GRAPH_INCOMPLETE
     except UserError as exc:  # a bad scenario, parameter or file: the user's to fix, exit 2
         name = getattr(node, "get_name", lambda: kind or "node")()
         print(f"{name}: error: {exc}", file=sys.stderr)

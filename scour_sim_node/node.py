@@ -24,7 +24,7 @@ from bridge_model.config import BridgeConfig
 from msgs_schema import contract, params
 from scour_ros.flow import FlowGate, read_report
 from scour_ros.node_base import ScourNode
-from scour_ros.runtime import qos_profile, rclpy_spin_once, seconds_to_stamp, spin_node
+from scour_ros.runtime import GraphIncomplete, qos_profile, rclpy_spin_once, seconds_to_stamp, spin_node
 from scour_sim_node.config import SimulationConfig
 from scour_sim_node.site import site_readings
 from scour_sim_node.vbi import Pass
@@ -117,7 +117,7 @@ class ScourSimNode(ScourNode):
             if not missing:
                 break
             if time.monotonic() - t0 > self.wait_s:
-                raise TimeoutError(f"too few subscribers on {missing[0]} after {self.wait_s:g} s")
+                raise GraphIncomplete(f"too few subscribers on {missing[0]} after {self.wait_s:g} s")
             time.sleep(0.05)
         left = max(0.0, self.wait_s - (time.monotonic() - t0))
         waiting = self.wait_until_consumers_ready(

@@ -50,7 +50,7 @@ def cmd_topics(args: argparse.Namespace) -> int:
         raise UsageError(f"--listen {args.listen}: must be > 0")
     found = topics(domain_of(args, 42), args.listen)
     if not found:
-        print(f"no topics heard on domain {args.domain_id} in {args.listen:g} s", file=sys.stderr)
+        print(f"no topics heard on domain {domain_of(args, 42)} in {args.listen:g} s", file=sys.stderr)
         return 1
     width = max(len(t.name) for t in found)
     for t in found:

@@ -8,13 +8,16 @@ import subprocess
 import time
 from typing import Any
 
+from msgs_schema.contract import EXIT_GRAPH_INCOMPLETE
 from scourwatch.graph.nodes import NodeProcess
 
 
 class Supervisor:
     """Starts the node processes and restarts those that may come back (the respawn policy of
     ros2/launch's process action): a sensor or the locator that dies returns after
-    ``backoff_s`` × 2^attempt, at most ``max_restarts`` times; anything else failing fails the run."""
+    ``backoff_s`` × 2^attempt, at most ``max_restarts`` times, and so does a simulator whose readers
+    never all appeared (it published nothing: ``EXIT_GRAPH_INCOMPLETE``); anything else failing
+    fails the run."""
 
     def __init__(self, nodes: list[NodeProcess], env: dict[str, str], max_restarts: int, backoff_s: float):
         self.nodes, self.env = nodes, env
@@ -42,7 +45,8 @@ class Supervisor:
                 n.restart_at = None
                 n.start(self.env)
             elif rc is not None and rc != 0 and n.restart_at is None and n.name not in self.failed:
-                if n.restartable and n.restarts < self.max_restarts:
+                again = n.restartable or (n.name == "scour_sim" and rc == EXIT_GRAPH_INCOMPLETE)
+                if again and n.restarts < self.max_restarts:
                     delay = self.backoff_s * 2**n.restarts
                     n.restarts += 1
                     n.restart_at = now + delay

@@ -246,3 +246,24 @@ def test_losing_s2_for_the_whole_scenario_still_alarms_on_m1_and_locates(tmp_pat
         assert a["depths_m"][support] == pytest.approx(1.0, abs=0.5)
     log = (tmp_path / "logs" / "scour_locator.log").read_text()
     assert "S2 offline" in log
+
+
+def test_a_simulator_whose_readers_never_all_appeared_is_started_again(tmp_path):
+    """The locator comes up only after the sim has given up waiting for its readers (8 s): the sim
+    exits EXIT_GRAPH_INCOMPLETE having published nothing, the launcher starts it again, and the
+    run then locates as any other (under TLS a link that never completes is renewed so)."""
+    from msgs_schema.contract import EXIT_GRAPH_INCOMPLETE
+
+    params = tmp_path / "params.yaml"
+    params.write_text(
+        "scour_locator:\n  ros__parameters:\n    window_s: 6.0\n"
+        "scour_sim:\n  ros__parameters:\n    wait_for_subscribers_s: 8.0\n"
+    )
+    late = "scour_locator=sh -c 'sleep 12; exec \"$@\"' late-locator"
+    r, alerts = run(tmp_path, "graph_short.yaml", "--params", str(params), "--wrap", late,
+                    "--max-restarts", "3", timeout=300)  # fmt: skip
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert f"scour_sim exited with status {EXIT_GRAPH_INCOMPLETE}; restart 1/3" in r.stderr
+    assert "3/3 passes processed" in r.stdout
+    assert [(a["pass"], a["location"]) for a in alerts] == [(2, "pier")]
+    assert "graph incomplete: too few subscribers" in (tmp_path / "logs" / "scour_sim.log").read_text()
