@@ -143,23 +143,28 @@ CHILD = textwrap.dedent(
     qos = [qos_dict("reliable", "volatile", 10)]
     w.add_topic("/x", "std_msgs/msg/Float64MultiArray", "float64[] data", qos)
     payload = np.arange(500, dtype=np.float64).tobytes()
-    for n in range(10**9):
+    n_write = int(sys.argv[2])
+    for n in range(n_write):
         w.write("/x", payload, 10**9 + n, 10**9 + n)
-        if n % 50 == 0:
-            print(n + 1, flush=True)
+    print(n_write, flush=True)
+    sys.stdin.read()  # mid-recording (the chunk being filled is not flushed) until killed
     """
 )
 
 
 def test_kill_9_mid_recording_loses_at_most_the_last_chunk(tmp_path):
     bag = tmp_path / "crashed"
-    child = subprocess.Popen([sys.executable, "-c", CHILD, str(bag)], stdout=subprocess.PIPE, text=True)
-    written = 0
-    while written < 2000:
-        written = int(child.stdout.readline())
+    # The writer stops after exactly 2000 messages and waits, mid-chunk, to be killed (it once ran on
+    # while the test read its progress lines, and wrote more than the test knew of).
+    child = subprocess.Popen(
+        [sys.executable, "-c", CHILD, str(bag), "2000"],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    written = int(child.stdout.readline())
     child.send_signal(signal.SIGKILL)
     child.wait()
-    written = max(written, 1)
     per_chunk = 64 * 1024 // 4000 + 1
     r = subprocess.run([*SCOURWATCH, "bag", "check", str(bag)], capture_output=True, text=True)
     assert r.returncode == 1 and "metadata.yaml is missing" in r.stdout + r.stderr
@@ -171,7 +176,7 @@ def test_kill_9_mid_recording_loses_at_most_the_last_chunk(tmp_path):
     kept = rosbag2.info(out).message_count
     assert kept == readable
     # Everything written before the kill survives, but for the chunk being filled.
-    assert written - 2 * per_chunk <= kept <= written + 50, (written, kept, per_chunk)
+    assert written - 2 * per_chunk <= kept <= written, (written, kept, per_chunk)
     assert len(rosbags_messages_raw(out)) == kept
 
 
