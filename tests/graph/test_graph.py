@@ -66,7 +66,8 @@ def test_scenarios_a_to_d_are_located_and_healthy_passes_are_not(tmp_path):
     assert r.returncode == 0, r.stdout + r.stderr
     echo_out, echo_err = late["echo"].communicate(timeout=150)
     assert late["echo"].returncode == 0, echo_err
-    assert "pass_id: 4\nlocation: 1\nsupports:\n- lhs\n" in echo_out and echo_out.rstrip().endswith("---")
+    assert "pass_id: 4\nlocation: 1\nlocation_name: lhs\nsupports:\n- lhs\n" in echo_out
+    assert echo_out.rstrip().endswith("---")
     ex_out, ex_err = late["example"].communicate(timeout=150)
     assert ex_out.startswith("pass 4: scour at LHS abutment (lhs "), ex_out + ex_err
     by_pass = {a["pass"]: a for a in alerts}
