@@ -142,18 +142,17 @@ def spin_node(
             code = int(node.run() or 0)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except GraphIncomplete as exc:  # nothing published yet: the launcher may start it again
-        name = getattr(node, "get_name", lambda: kind or "node")()
-        print(f"{name}: graph incomplete: {exc}", file=sys.stderr)
-        code = EXIT_GRAPH_INCOMPLETE
-    except UserError as exc:  # a bad scenario, parameter or file: the user's to fix, exit 2
-        name = getattr(node, "get_name", lambda: kind or "node")()
-        print(f"{name}: error: {exc}", file=sys.stderr)
-        code = 2
     except Exception as exc:  # a node that dies says why, in one line, and exits non-zero
         name = getattr(node, "get_name", lambda: kind or "node")()
-        print(f"{name}: fatal: {type(exc).__name__}: {exc}", file=sys.stderr)
-        code = 1
+        if isinstance(exc, GraphIncomplete):  # nothing published yet: the launcher may start it again
+            print(f"{name}: graph incomplete: {exc}", file=sys.stderr)
+            code = EXIT_GRAPH_INCOMPLETE
+        elif isinstance(exc, UserError):  # a bad scenario, parameter or file: the user's to fix
+            print(f"{name}: error: {exc}", file=sys.stderr)
+            code = 2
+        else:
+            print(f"{name}: fatal: {type(exc).__name__}: {exc}", file=sys.stderr)
+            code = 1
     finally:
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second signal must not cut the goodbye short
         signal.signal(signal.SIGTERM, signal.SIG_IGN)
