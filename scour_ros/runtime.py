@@ -18,6 +18,8 @@ LOCALHOST_PROFILE = Path(__file__).with_name("fastdds_localhost.xml")
 """Fast DDS profile: shared memory + UDP on 127.0.0.1 only."""
 
 
+SPIN_SLICE_S = 0.2  # an executor turn's longest wait: how late a signal may be handled
+
 BLAS_THREAD_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 """One BLAS thread per node process: each node is one pipeline, seven of them share the machine's
 cores, and OpenBLAS's spinning worker threads in several processes at once stalled the sim and the
@@ -62,7 +64,10 @@ def seconds_to_stamp(t: float) -> Any:
 class _Interrupts:
     """Where SIGINT/SIGTERM may land. Inside ``publishing()`` it waits: a signal arriving during
     the C call of a publish was handled the moment it returned, before the publish was counted,
-    so the bag held one message more than the node said it had published (CI soak, 1 run in 3)."""
+    so the bag held one message more than the node said it had published (CI soak, 1 run in 3).
+    rclpy's executor is held the same way: an interrupt raised inside it, between the first
+    lines of a ``Task``'s constructor, left a half-built task whose ``__del__`` printed a
+    traceback into the node's log at shutdown (CI, the faults graph test)."""
 
     held = 0
     pending = False
@@ -128,7 +133,7 @@ def spin_node(
 
     # Our own SIGINT/SIGTERM handling: rclpy's would shut the context down at once, and a node
     # could then no longer wait for its last messages (the final diagnostics) to be acknowledged.
-    # Python's KeyboardInterrupt lands at the next executor wake-up (every node has a ≤ 1 s timer).
+    # Python's KeyboardInterrupt lands between executor turns (``_spin``: at most SPIN_SLICE_S).
     rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
     signal.signal(signal.SIGINT, _interrupt)
     signal.signal(signal.SIGTERM, _interrupt)
@@ -137,7 +142,7 @@ def spin_node(
     try:
         node = make_node()
         if spin:
-            rclpy.spin(node)
+            _spin(rclpy, node)
         else:
             code = int(node.run() or 0)
     except (KeyboardInterrupt, ExternalShutdownException):
@@ -197,8 +202,22 @@ def qos_profile(qos: Qos) -> Any:
     )
 
 
+def _spin(rclpy: Any, node: Any) -> None:
+    """``rclpy.spin`` whose signals land between executor turns, never inside one."""
+    executor = rclpy.get_global_executor()
+    executor.add_node(node)
+    try:
+        while executor.context.ok():
+            with publishing():
+                executor.spin_once(timeout_sec=SPIN_SLICE_S)
+    finally:
+        executor.remove_node(node)
+
+
 def rclpy_spin_once(node: Any, timeout_s: float) -> None:
-    """Handle what has arrived for a node that is not spinning (a producer's ``run`` loop)."""
+    """Handle what has arrived for a node that is not spinning (a producer's ``run`` loop); a
+    signal waits until the executor's turn is over."""
     import rclpy
 
-    rclpy.spin_once(node, timeout_sec=timeout_s)
+    with publishing():
+        rclpy.spin_once(node, timeout_sec=timeout_s)

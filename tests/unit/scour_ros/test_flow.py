@@ -134,3 +134,50 @@ def test_a_signal_during_a_publish_waits_until_the_publish_is_counted():
         runtime._interrupt(2, None)  # outside a publish: at once
     with runtime.publishing():
         pass  # no signal: nothing raised
+
+
+class _Turns:
+    """An executor whose second turn is where a signal lands (as in rclpy's Task constructor)."""
+
+    def __init__(self) -> None:
+        self.finished: list[int] = []
+        self.removed = False
+        self.context = self
+
+    def ok(self) -> bool:
+        return True
+
+    def add_node(self, node: object) -> None:
+        pass
+
+    def remove_node(self, node: object) -> None:
+        self.removed = True
+
+    def spin_once(self, node: object = None, timeout_sec: float | None = None) -> None:
+        from scour_ros import runtime
+
+        if len(self.finished) == 1:
+            runtime._interrupt(2, None)
+        self.finished.append(len(self.finished))
+
+    def get_global_executor(self) -> "_Turns":
+        return self
+
+
+def test_a_signal_lands_between_executor_turns_never_inside_one(monkeypatch):
+    """CI: a SIGINT raised inside rclpy's executor, in a Task's first lines, left a half-built
+    task whose ``__del__`` wrote a traceback to the node's log; the turn now finishes first."""
+    from scour_ros import runtime
+
+    turns = _Turns()
+    with pytest.raises(KeyboardInterrupt):
+        runtime._spin(turns, node=object())
+    assert turns.finished == [0, 1] and turns.removed  # the interrupted turn ran to its end
+    assert not runtime._Interrupts.pending and runtime._Interrupts.held == 0
+
+    fake = _Turns()
+    fake.finished.append(0)  # the next turn is the interrupted one
+    monkeypatch.setitem(sys.modules, "rclpy", fake)
+    with pytest.raises(KeyboardInterrupt):
+        runtime.rclpy_spin_once(object(), 0.0)
+    assert fake.finished == [0, 1]
