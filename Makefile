@@ -9,7 +9,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export ROS_DOMAIN_ID ?= 42
 export MPLBACKEND ?= Agg
 
-.PHONY: install test test-net test-load test-colcon test-traffic test-startup test-startup-plain demo lint bench study soak soak-sweep sample-bag clean
+.PHONY: install test test-net test-load test-colcon test-traffic test-startup test-startup-plain demo lint bench design study soak soak-sweep sample-bag clean
 
 install: $(STAMP)
 	@$(PY) -m scour_ros.build_interfaces
@@ -57,6 +57,16 @@ demo: install
 	$(VENV)/bin/scourwatch modes --plot out/plots
 	$(VENV)/bin/scourwatch run --scenario scenarios/default.yaml --params config/params.yaml \
 		--alerts-json out/alerts.json --log-dir out/logs --bag bags/demo_$$(date +%Y%m%d_%H%M%S)
+
+# Sensor positions proposed for the shipped bridges at a good MEMS accelerometer's noise (ADXL355
+# class, 25 µg/√Hz): docs/design/*.json, rendered into docs/bridges.md by python -m tools.docs.
+DESIGN_SEED ?= 2801
+design: install
+	mkdir -p docs/design
+	for b in paper three_span single_span; do \
+		$(VENV)/bin/scourwatch design --bridge bridges/$$b.yaml --noise-density 25 --seed $(DESIGN_SEED) \
+			--seed-role report --json > docs/design/$$b.json || exit 1; done
+	$(PY) -m tools.docs
 
 bench: install
 	$(PY) -m pip install --quiet -e '.[bench]'

@@ -250,6 +250,10 @@ class BridgeConfig:
     """This bridge against the design model (all 1, 'original': the design model itself)."""
     frozen: FrozenGround = field(default_factory=FrozenGround)
     """Frozen ground around the abutments (none by default: the seasons set it)."""
+    bridge: Any = field(default=None, metadata={"yaml": False})
+    """A bridge file's ``bridge_model.layout.BridgeLayout`` (``bridge_model.bridge_file``; not
+    imported here, the layout is built on this module); None: the paper's bridge, laid out from
+    ``sections`` and ``geometry`` (which a layout makes unused)."""
 
     def with_factors(self, factors: Factors) -> BridgeConfig:
         return dataclasses.replace(self, factors=factors)
@@ -282,7 +286,10 @@ class BridgeConfig:
         return build_dataclass(cls(), data, "")
 
     def to_dict(self) -> dict[str, Any]:
-        return dataclasses.asdict(self)
+        """The YAML config's keys (a bridge file's layout is not one of them)."""
+        out = dataclasses.asdict(dataclasses.replace(self, bridge=None))
+        out.pop("bridge")
+        return out
 
 
 @dataclass(frozen=True)
@@ -309,36 +316,15 @@ class ScourState:
     @classmethod
     def parse(cls, items: list[str] | None) -> ScourState:
         """Parse CLI items such as ``["pier=2", "lhs=1.5"]`` (``all=5`` sets every support)."""
-        depths: dict[str, float] = {}
-        for item in items or []:
-            name, sep, text = item.partition("=")
-            name = name.strip().lower()
-            if not sep:
-                raise ConfigError(f"--scour {item!r}: expected SUPPORT=DEPTH, e.g. pier=2")
-            if name not in (*SUPPORTS, "all"):
-                raise ConfigError(
-                    f"--scour {item!r}: unknown support {name!r} (choose lhs, pier, rhs or all)"
-                )
-            try:
-                depth = float(text)
-            except ValueError:
-                raise ConfigError(f"--scour {item!r}: depth {text!r} is not a number") from None
-            for s in SUPPORTS if name == "all" else (name,):
-                depths[s] = depth
-        return cls(**depths)
+        return cls(**parse_depths(items, SUPPORTS))
 
     def validate_for(self, config: BridgeConfig) -> None:
         """Raise ConfigError unless every depth leaves more than the lowest spring pair's spacing
         of pile buried (0 ≤ d < pile length − Δz): any real depth, not only whole pairs."""
-        pile = config.geometry.pile_length_m
-        limit = pile - config.mesh.element_m
-        for name in SUPPORTS:
-            depth = getattr(self, name)
-            if depth >= limit - 1e-9:
-                raise ConfigError(
-                    f"scour {name} = {depth:g} m: must be less than {limit:g} m "
-                    f"(the {pile:g} m pile less one spring spacing must stay buried)"
-                )
+        depths = self.as_dict()
+        if config.bridge is not None:  # another bridge's supports: only the depths given count
+            depths = {k: v for k, v in depths.items() if v}
+        check_depths(config, depths)
 
     def buried_fraction(self, config: BridgeConfig, support: str, depth_m: Any) -> Any:
         """Share of each spring's tributary length (z − Δz, z] still below the scoured bed.
@@ -348,14 +334,78 @@ class ScourState:
         spring spacings this is the paper's rule (the top d/Δz pairs removed).
         """
         self.validate_for(config)
-        dz = config.mesh.element_m
-        return np.clip((np.asarray(depth_m, dtype=float) - getattr(self, support)) / dz, 0.0, 1.0)
+        return buried_fraction(config, getattr(self, support), depth_m)
+
+
+Depths = ScourState | Mapping[str, float]
+"""Scour per support: the paper's ``ScourState``, or support name → depth (m) on any bridge."""
+
+
+def parse_depths(items: list[str] | None, supports: tuple[str, ...]) -> dict[str, float]:
+    """Support → depth from CLI items such as ``["p1=2", "west=1.5"]`` (``all=5``: every support)."""
+    depths: dict[str, float] = {}
+    for item in items or []:
+        name, sep, text = item.partition("=")
+        name = name.strip().lower()
+        if not sep:
+            raise ConfigError(f"--scour {item!r}: expected SUPPORT=DEPTH, e.g. {supports[-1]}=2")
+        if name not in (*supports, "all"):
+            raise ConfigError(
+                f"--scour {item!r}: unknown support {name!r} (choose {', '.join(supports)} or all)"
+            )
+        try:
+            depth = float(text)
+        except ValueError:
+            raise ConfigError(f"--scour {item!r}: depth {text!r} is not a number") from None
+        for s in supports if name == "all" else (name,):
+            depths[s] = depth
+    return depths
+
+
+def depth_of(scour: Depths, support: str) -> float:
+    """The scour depth of ``support`` (0 where none is given)."""
+    if isinstance(scour, ScourState):
+        return float(getattr(scour, support, 0.0))
+    return float(scour.get(support, 0.0))
+
+
+def pile_lengths(config: BridgeConfig) -> dict[str, float]:
+    """Each support's embedded pile length, m."""
+    if config.bridge is None:
+        return dict.fromkeys(SUPPORTS, config.geometry.pile_length_m)
+    return {s.name: s.pile_length_m for s in config.bridge.supports}
+
+
+def check_depths(config: BridgeConfig, depths: Mapping[str, float]) -> None:
+    """Raise ConfigError unless every depth names a support and leaves more than the lowest
+    spring pair's spacing of its pile buried (0 ≤ d < pile length − Δz)."""
+    piles = pile_lengths(config)
+    for name, depth in depths.items():
+        if name not in piles:
+            raise ConfigError(
+                f"scour {name}: not a support of this bridge (its supports: {', '.join(piles)})"
+            )
+        d = number_field(depth, f"scour {name}")
+        if d < 0:
+            raise ConfigError(f"scour {name} = {d:g} m: depth cannot be negative")
+        limit = piles[name] - config.mesh.element_m
+        if d >= limit - 1e-9:
+            raise ConfigError(
+                f"scour {name} = {d:g} m: must be less than {limit:g} m "
+                f"(the {piles[name]:g} m pile less one spring spacing must stay buried)"
+            )
+
+
+def buried_fraction(config: BridgeConfig, scour_m: float, depth_m: Any) -> Any:
+    """Share of each spring's tributary length (z − Δz, z] below a bed scoured ``scour_m`` deep."""
+    dz = config.mesh.element_m
+    return np.clip((np.asarray(depth_m, dtype=float) - scour_m) / dz, 0.0, 1.0)
 
 
 T = TypeVar("T")
 
 
-def _number(value: Any, path: str) -> float:
+def yaml_number(value: Any, path: str) -> float:
     """A config number; also one YAML 1.1 reads as a string (PyYAML takes ``2.0e7`` for text: its
     floats need the exponent's sign, ``2.0e+7``)."""
     if isinstance(value, str):
@@ -372,7 +422,7 @@ def build_dataclass(default: T, data: Any, where: str) -> T:
     """Override a (nested) frozen dataclass from a mapping, naming any unknown or bad field."""
     if not isinstance(data, Mapping):
         raise ConfigError(f"{where or 'config'}: expected a mapping, got {type(data).__name__}")
-    known = [f.name for f in fields(default)]  # type: ignore[arg-type]
+    known = [f.name for f in fields(default) if f.metadata.get("yaml", True)]  # type: ignore[arg-type]
     unknown = sorted(set(data) - set(known))
     if unknown:
         raise ConfigError(
@@ -389,7 +439,7 @@ def build_dataclass(default: T, data: Any, where: str) -> T:
                 raise ConfigError(f"{path} = {value!r}: must be a string")
             overrides[name] = value
         else:
-            overrides[name] = _number(value, path)
+            overrides[name] = yaml_number(value, path)
     try:
         return dataclasses.replace(default, **overrides)  # type: ignore[type-var]
     except ConfigError as exc:
@@ -406,8 +456,9 @@ class SensorSpec:
     """Height above the pile head (ground), m; the column height puts it at deck level."""
 
     def __post_init__(self) -> None:
-        if self.support not in SUPPORTS:
-            raise ConfigError(f"sensor {self.name}: support {self.support!r} is not one of {SUPPORTS}")
+        # Which supports exist is the bridge's to say (``bridge_file`` checks a file's sensors).
+        if not isinstance(self.support, str) or not self.support:
+            raise ConfigError(f"sensor {self.name}: support {self.support!r} must be a support's name")
 
 
 DEFAULT_SENSORS: tuple[SensorSpec, ...] = (

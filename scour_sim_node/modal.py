@@ -95,9 +95,7 @@ def modal_basis(
     zeta = rayleigh_damping_ratio(omega, alpha, beta)
     k_frame = frame_stiffness(config)[np.ix_(model.active, model.active)]
     share = np.einsum("ik,ik->k", phi, k_frame @ phi) / omega**2
-    nodes = []
-    for s in sensors:
-        nodes.append(model.mesh.node_at(config.geometry.support_x[s.support], s.height_m))
+    nodes = [model.mesh.sensor_node(config, s) for s in sensors]
     ux = np.array([model.dof(n, UX) for n in nodes])
     phi_M = np.ascontiguousarray((model.M @ phi).T)
     return ModalBasis(omega, zeta, np.ascontiguousarray(phi[ux]), phi_M, share, config.damping_ratio)

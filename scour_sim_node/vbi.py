@@ -30,7 +30,7 @@ from numpy.typing import NDArray
 from threadpoolctl import threadpool_limits
 
 from bridge_model.config import BridgeConfig, ScourState
-from bridge_model.fem.bridge import RZ, UX, UY, BridgeModel, assemble
+from bridge_model.fem.bridge import RZ, UX, UY, BridgeModel, assemble, layout_of
 from bridge_model.fem.modes import rayleigh_coefficients, rayleigh_damping_ratio
 from msgs_schema.contract import AXLE_ENTRY, AXLE_EXIT
 from scour_sim_node.config import PassSpec, SimulationConfig, VehicleConfig
@@ -104,17 +104,9 @@ def _bridge_dynamics(config: BridgeConfig, scour: ScourState, sim: SimulationCon
     A, B0, B1 = modal_operator(omega, zeta, Scheme.make(sim.integrator, sim.dt, sim.theta))
 
     mesh = model.mesh
-    n_deck = round(config.geometry.deck_length_m / config.mesh.element_m) + 1
-    deck_nodes = range(n_deck)  # deck nodes come first, left to right (bridge.build_mesh)
-    uy = np.array([model.dof(n, UY) for n in deck_nodes])
-    rz = np.array([model.dof(n, RZ) for n in deck_nodes])
-    sensor_nodes = []
-    for s in sim.sensors:
-        x = config.geometry.support_x[s.support]
-        try:
-            sensor_nodes.append(mesh.node_at(x, s.height_m))
-        except ValueError as exc:
-            raise ValueError(f"sensor {s.name}: {exc}") from None
+    uy = np.array([model.dof(n, UY) for n in mesh.deck_nodes])
+    rz = np.array([model.dof(n, RZ) for n in mesh.deck_nodes])
+    sensor_nodes = [mesh.sensor_node(config, s) for s in sim.sensors]
     ux = np.array([model.dof(n, UX) for n in sensor_nodes])
     phi_uy, phi_rz = phi[uy], phi[rz]
     h = B1[:, 0]  # displacement response to a unit modal force at the end of a step
@@ -135,7 +127,7 @@ def _bridge_dynamics(config: BridgeConfig, scour: ScourState, sim: SimulationCon
         d_rz=np.ascontiguousarray((phi_uy * h) @ phi_rz.T),
         sensor_nodes=tuple(sensor_nodes),
         element_m=config.mesh.element_m,
-        deck_length_m=config.geometry.deck_length_m,
+        deck_length_m=layout_of(config).deck_length_m,
     )
 
 
@@ -216,7 +208,7 @@ class Pass:
         self.dyn = bridge_dynamics(self.bridge_config, spec.scour, self.sim)
 
         v = spec.speed_m_per_s
-        L = self.bridge_config.geometry.deck_length_m
+        L = layout_of(self.bridge_config).deck_length_m
         wb = self.vehicle.config.wheelbase_m
         self.x_front0 = -self.sim.approach_m
         self.times = {
@@ -366,7 +358,7 @@ class Pass:
         """(end, axle, time_s) of every axle over the strips at the deck ends (contract.AXLE_ENTRY
         at x = 0, AXLE_EXIT at x = deck length), in time order: what an axle detector feels."""
         v = self.spec.speed_m_per_s
-        L = self.bridge_config.geometry.deck_length_m
+        L = layout_of(self.bridge_config).deck_length_m
         out = []
         for k, offset in enumerate(self.vehicle.axle_offsets):
             out.append((AXLE_ENTRY, k, float((-self.x_front0 - offset) / v)))

@@ -180,6 +180,39 @@ def layout_block() -> str:
     return "\n".join(out)
 
 
+DESIGNS = README.parent / "docs" / "design"
+
+
+def design_block() -> str:
+    """The committed sensor designs of the shipped bridges (docs/design/*.json, ``make design``)."""
+    import json
+
+    files = sorted(DESIGNS.glob("*.json"), key=lambda p: (p.stem != "paper", p.stem))
+    if not files:
+        return "(no committed designs: run make design)"
+    out = []
+    for path in files:
+        d = json.loads(path.read_text())
+        out += [
+            f"`bridges/{path.stem}.yaml` ({d['bridge']}), {d['noise_density_ug_per_sqrt_hz']:g} µg/√Hz, "
+            f"{d['windows_per_day']} windows a day; made at {d['commit']} on seed {d['seed']} "
+            f"({d['passes']} healthy VBI passes):",
+            "",
+            "| sensor | support | height above pile head, m | for mode | f, Hz | σ_f one window, Hz "
+            "| ∂f/∂d, Hz/m | smallest scour, one window, m | after a day, m |",
+            "|---|---|---|---|---|---|---|---|---|",
+        ]
+        for s in d["sensors"]:
+            out.append(
+                f"| {s['name']} | {s['support']} | {s['height_m']:.1f} | {s['mode']} "
+                f"| {s['frequency_hz']:.3f} | {s['sigma_hz']:.2e} | {s['slope_hz_per_m']:.4f} "
+                f"| {s['min_depth_window_m']:.2f} "
+                f"| {s['min_depth_day_m']:.2f} |"
+            )
+        out.append("")
+    return "\n".join(out).rstrip()
+
+
 TABLES = {
     "topics": topic_table,
     "parameters": param_table,
@@ -187,6 +220,7 @@ TABLES = {
     "sensors": sensor_block,
     "bench": bench_block,
     "layout": layout_block,
+    "design": design_block,
 }
 
 
@@ -196,6 +230,7 @@ PAGES = {
     DOCS / "science.md": ("study",),
     DOCS / "graph.md": ("sensors",),
     DOCS / "ros.md": ("topics", "parameters"),
+    DOCS / "bridges.md": ("design",),
 }
 """Which generated blocks each page holds (each block lives on one page)."""
 

@@ -27,9 +27,20 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from bridge_model.config import BridgeConfig, FrozenGround, ScourState, Section
+from bridge_model.config import (
+    BridgeConfig,
+    Depths,
+    FrozenGround,
+    ScourState,
+    Section,
+    SensorSpec,
+    buried_fraction,
+    check_depths,
+    depth_of,
+)
 from bridge_model.fem.assembly import assemble_frames, keep_dofs, reduce
 from bridge_model.fem.soil import lateral_stiffness, vertical_stiffness
+from bridge_model.layout import BridgeLayout, SupportLayout, paper_layout
 from bridge_model.names import SUPPORTS
 
 UX, UY, RZ = 0, 1, 2
@@ -77,6 +88,20 @@ class Mesh:
     def n_nodes(self) -> int:
         return len(self.xy)
 
+    def sensor_node(self, config: BridgeConfig, sensor: SensorSpec) -> int:
+        """The mesh node of a sensor: on its support's column, ``height_m`` above the pile head."""
+        layout = layout_of(config)
+        try:
+            support = layout.support(sensor.support)
+            return self.node_at(support.x_m, layout.deck_level_m - support.column_height_m + sensor.height_m)
+        except (KeyError, ValueError) as exc:
+            raise ValueError(f"sensor {sensor.name}: {exc}") from None
+
+    @property
+    def deck_nodes(self) -> range:
+        """The deck's nodes, left to right (they come first)."""
+        return range(int(np.sum(self.group == "deck")))
+
     def node_at(self, x: float, y: float) -> int:
         """Index of the mesh node at (x, y), m; ValueError if there is none there."""
         d = np.hypot(self.xy[:, 0] - x, self.xy[:, 1] - y)
@@ -87,50 +112,48 @@ class Mesh:
 
 
 def build_mesh(config: BridgeConfig) -> Mesh:
-    g, h = config.geometry, config.mesh.element_m
-    s = config.sections
+    """The frame nodes and elements of the bridge's layout, and every spring pair before scour."""
+    layout, h = layout_of(config), config.mesh.element_m
+    level = layout.deck_level_m
     xy: list[tuple[float, float]] = []
     group: list[str] = []
     elements: list[Element] = []
 
-    n_deck = round(g.deck_length_m / h)
+    x0 = layout.supports[0].x_m
+    n_deck = round(layout.deck_length_m / h)
     for k in range(n_deck + 1):
-        xy.append((k * h, g.column_height_m))
+        xy.append((x0 + k * h, level))
         group.append("deck")
     for k in range(n_deck):
-        elements.append(Element(k, k + 1, s.deck, "deck", "deck"))
+        elements.append(Element(k, k + 1, layout.deck, "deck", "deck"))
 
     springs: list[Spring] = []
     toe_nodes: dict[str, int] = {}
-    n_col = round(g.column_height_m / h)
-    n_pile = round(g.pile_length_m / h)
-    for support, x in g.support_x.items():
-        top = round(x / h)
-        # Column nodes from the ground (y = 0) up to one element below the deck.
+    for s in layout.supports:
+        top, head = round((s.x_m - x0) / h), level - s.column_height_m
+        # Column nodes from the pile head up to one element below the deck.
         col = []
-        for k in range(n_col):
+        for k in range(round(s.column_height_m / h)):
             col.append(len(xy))
-            xy.append((x, k * h))
-            group.append(support)
-        chain = [*col, top]
-        for a, b in itertools.pairwise(chain):
-            elements.append(Element(a, b, s.column(support), support, "column"))
-        # Pile nodes below the head, y = -h … -L_pile, each carrying a spring pair.
+            xy.append((s.x_m, head + k * h))
+            group.append(s.name)
+        for a, b in itertools.pairwise([*col, top]):
+            elements.append(Element(a, b, s.column, s.name, "column"))
+        # Pile nodes below the head, each carrying a spring pair.
+        n_pile = round(s.pile_length_m / h)
         pile = []
         for k in range(1, n_pile + 1):
             pile.append(len(xy))
-            xy.append((x, -k * h))
-            group.append(support)
-        chain = [*reversed(pile), col[0]]
-        for a, b in itertools.pairwise(chain):
-            elements.append(Element(a, b, s.pile(support), support, "pile"))
+            xy.append((s.x_m, head - k * h))
+            group.append(s.name)
+        for a, b in itertools.pairwise([*reversed(pile), col[0]]):
+            elements.append(Element(a, b, s.pile, s.name, "pile"))
         depths = h * np.arange(1, n_pile + 1, dtype=np.float64)
-        k_lat = lateral_stiffness(config.soil, depths, h)
-        k_ver = vertical_stiffness(config.soil, depths, h)
+        k_lat, k_ver = spring_stiffness(s, depths, h)
         for node, z, kl, kv in zip(pile, depths, k_lat, k_ver, strict=True):
-            springs.append(Spring(node, UX, float(kl), support, float(z)))
-            springs.append(Spring(node, UY, float(kv), support, float(z)))
-        toe_nodes[support] = pile[-1]
+            springs.append(Spring(node, UX, float(kl), s.name, float(z)))
+            springs.append(Spring(node, UY, float(kv), s.name, float(z)))
+        toe_nodes[s.name] = pile[-1]
 
     return Mesh(
         xy=np.array(xy, dtype=float),
@@ -139,6 +162,28 @@ def build_mesh(config: BridgeConfig) -> Mesh:
         springs=tuple(springs),
         toe_nodes=toe_nodes,
     )
+
+
+def layout_of(config: BridgeConfig) -> BridgeLayout:
+    """The bridge file's layout, else the paper's bridge from Table 1 and the geometry."""
+    return config.bridge if config.bridge is not None else paper_layout(config)
+
+
+def spring_stiffness(
+    support: SupportLayout,
+    depth_m: NDArray[np.float64],
+    spacing_m: float,
+    soil_depth_m: NDArray[np.float64] | None = None,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Lateral and vertical spring stiffness (N/m) at ``depth_m``: each spring takes the soil of
+    its layer (by where it is) in the API formulas at ``soil_depth_m`` (default: the same depth;
+    the rebased profile's depth below the scoured bed)."""
+    z_soil = depth_m if soil_depth_m is None else soil_depth_m
+    k_lat, k_ver = np.zeros(len(depth_m)), np.zeros(len(depth_m))
+    for soil, mask in support.soils_at(depth_m):
+        k_lat[mask] = lateral_stiffness(soil, z_soil[mask], spacing_m)
+        k_ver[mask] = vertical_stiffness(soil, z_soil[mask], spacing_m)
+    return k_lat, k_ver
 
 
 @dataclass(frozen=True)
@@ -151,7 +196,7 @@ class BridgeModel:
     """
 
     config: BridgeConfig
-    scour: ScourState
+    scour: Depths
     mesh: Mesh
     springs: tuple[Spring, ...]
     """The spring pairs that remain after scour."""
@@ -191,7 +236,7 @@ class BridgeModel:
         return self.active % 3
 
 
-def scoured_springs(config: BridgeConfig, mesh: Mesh, scour: ScourState) -> tuple[Spring, ...]:
+def scoured_springs(config: BridgeConfig, mesh: Mesh, scour: Depths) -> tuple[Spring, ...]:
     """The spring pairs that remain under ``scour``, with this bridge's stiffnesses.
 
     Below the bed a spring keeps its design stiffness (original profile) or that of depth z − d
@@ -201,21 +246,19 @@ def scoured_springs(config: BridgeConfig, mesh: Mesh, scour: ScourState) -> tupl
     f = config.factors
     h = config.mesh.element_m
     out: list[Spring] = []
-    for support in SUPPORTS:
-        own = [s for s in mesh.springs if s.support == support]
+    for support in layout_of(config).supports:
+        own = [s for s in mesh.springs if s.support == support.name]
         z = np.array([s.depth_m for s in own])
-        fraction = scour.buried_fraction(config, support, z)
-        d = getattr(scour, support)
-        z_soil = z - d if f.soil_profile == "rebased" else z
-        k = {
-            UX: lateral_stiffness(config.soil, np.maximum(z_soil, 0.0), h),
-            UY: vertical_stiffness(config.soil, np.maximum(z_soil, 0.0), h),
-        }
-        frost = config.frozen.stiffening(support, z, h)
+        d = depth_of(scour, support.name)
+        fraction = buried_fraction(config, d, z)
+        z_soil = np.maximum(z - d, 0.0) if f.soil_profile == "rebased" else z
+        k_lat, k_ver = spring_stiffness(support, z, h, z_soil)
+        k = {UX: k_lat, UY: k_ver}
+        frost = config.frozen.stiffening(support.name, z, h)
         for n, s in enumerate(own):
             if fraction[n] > 1e-9:
                 stiffness = float(k[s.direction][n] * fraction[n] * frost[n] * f.soil_stiffness_factor)
-                out.append(Spring(s.node, s.direction, stiffness, support, s.depth_m))
+                out.append(Spring(s.node, s.direction, stiffness, support.name, s.depth_m))
     return tuple(out)
 
 
@@ -241,14 +284,18 @@ def frame_stiffness(config: BridgeConfig) -> sp.csr_matrix:
     return _frame(dataclasses.replace(config, frozen=FrozenGround()))[1]
 
 
-def assemble(config: BridgeConfig, scour: ScourState | None = None) -> BridgeModel:
+def assemble(config: BridgeConfig, scour: Depths | None = None) -> BridgeModel:
     """Assemble K and M for a scour state (any depth per support) of this bridge (its factors).
 
     Each spring is a 2-DOF element whose far end is grounded: the full system counts that end as a
     DOF of its own after the structural ones (the paper's 861 DOFs before elimination), and
     eliminating it leaves the spring's stiffness on its node's diagonal.
     """
-    scour = scour or ScourState()
+    scour = ScourState() if scour is None else scour
+    if isinstance(scour, ScourState):
+        scour.validate_for(config)
+    else:
+        check_depths(config, scour)
     mesh, K_frame, M_frame = _frame(dataclasses.replace(config, frozen=FrozenGround()))  # springs only
     n_struct = 3 * mesh.n_nodes
     springs = scoured_springs(config, mesh, scour)

@@ -14,7 +14,7 @@ import scipy.linalg
 import scipy.sparse.linalg
 from numpy.typing import NDArray
 
-from bridge_model.fem.bridge import UX, BridgeModel
+from bridge_model.fem.bridge import UX, BridgeModel, layout_of
 
 CATEGORIES: tuple[str, ...] = (
     "deck_horizontal",
@@ -23,7 +23,8 @@ CATEGORIES: tuple[str, ...] = (
     "pier",
     "rhs_abutment",
 )
-"""Where a mode's kinetic energy can be dominated: deck sway, deck bending, or one support."""
+"""Where a mode's kinetic energy can be dominated on the paper's bridge: deck sway, deck bending,
+or one support (any other bridge: the deck's two and each support's own name, ``categories``)."""
 
 MODE_RULES: dict[str, tuple[str, int]] = {
     "M1": ("deck_horizontal", 0),
@@ -35,7 +36,13 @@ MODE_RULES: dict[str, tuple[str, int]] = {
 }
 """Paper label → (dominant category, rank among modes of that category, 0 = lowest)."""
 
-_GROUP_CATEGORY = {"lhs": "lhs_abutment", "pier": "pier", "rhs": "rhs_abutment"}
+DECK_CATEGORIES: tuple[str, ...] = ("deck_horizontal", "deck_vertical")
+
+
+def categories(model: BridgeModel) -> tuple[str, ...]:
+    """The energy categories of ``model``'s bridge: the deck's two, then its supports left to right."""
+    layout = layout_of(model.config)
+    return (*DECK_CATEGORIES, *(layout.category(n) for n in layout.names))
 
 
 @dataclass(frozen=True)
@@ -46,14 +53,16 @@ class Modes:
     shapes: NDArray[np.float64]
     """Active DOFs × modes."""
     energy_share: NDArray[np.float64]
-    """Modes × CATEGORIES: fraction of modal kinetic energy in each category (rows sum to 1)."""
+    """Modes × categories: fraction of modal kinetic energy in each category (rows sum to 1)."""
+    categories: tuple[str, ...] = CATEGORIES
+    """The columns of ``energy_share`` (``categories(model)``)."""
 
     @property
     def omegas(self) -> NDArray[np.float64]:
         return 2.0 * math.pi * self.frequencies_hz
 
     def dominant(self, k: int) -> str:
-        return CATEGORIES[int(np.argmax(self.energy_share[k]))]
+        return self.categories[int(np.argmax(self.energy_share[k]))]
 
 
 def solve_modes(model: BridgeModel, n_modes: int = 30) -> Modes:
@@ -64,7 +73,7 @@ def solve_modes(model: BridgeModel, n_modes: int = 30) -> Modes:
     if w2[0] <= 0:
         raise ValueError(f"the model is unstable or a mechanism: lowest eigenvalue {w2[0]:.3g}")
     share = energy_shares(model, phi)
-    return Modes(np.sqrt(w2) / (2.0 * math.pi), phi, share)
+    return Modes(np.sqrt(w2) / (2.0 * math.pi), phi, share, categories(model))
 
 
 def lowest_modes(model: BridgeModel, n_modes: int = 12) -> Modes:
@@ -78,7 +87,7 @@ def lowest_modes(model: BridgeModel, n_modes: int = 12) -> Modes:
     w2, phi = w2[order], phi[:, order]
     if w2[0] <= 0:
         raise ValueError(f"the model is unstable or a mechanism: lowest eigenvalue {w2[0]:.3g}")
-    return Modes(np.sqrt(w2) / (2.0 * math.pi), phi, energy_shares(model, phi))
+    return Modes(np.sqrt(w2) / (2.0 * math.pi), phi, energy_shares(model, phi), categories(model))
 
 
 def labelled_frequencies(model: BridgeModel) -> dict[str, float]:
@@ -98,12 +107,9 @@ def energy_shares(model: BridgeModel, phi: NDArray[np.float64]) -> NDArray[np.fl
     """Kinetic-energy fraction per category: e = φ ⊙ (Mφ) summed over each category's DOFs."""
     e = phi * (model.M @ phi)
     group, offset = model.dof_group, model.dof_offset
-    masks = {
-        "deck_horizontal": (group == "deck") & (offset == UX),
-        "deck_vertical": (group == "deck") & (offset != UX),
-        **{cat: group == g for g, cat in _GROUP_CATEGORY.items()},
-    }
-    share = np.stack([e[masks[c]].sum(axis=0) for c in CATEGORIES], axis=1)
+    masks = [(group == "deck") & (offset == UX), (group == "deck") & (offset != UX)]
+    masks += [group == name for name in layout_of(model.config).names]
+    share = np.stack([e[m].sum(axis=0) for m in masks], axis=1)
     return share / share.sum(axis=1, keepdims=True)
 
 

@@ -118,7 +118,8 @@ def plot_mode_shapes(model: BridgeModel, modes: Modes, summary: ModalSummary, pa
         ax.set_xlabel("x along deck (m)")
     for ax in axes[:, 0]:
         ax.set_ylabel("elevation above pile heads (m)")
-    depths = ", ".join(f"{k} {v:g} m" for k, v in model.scour.as_dict().items())
+    state = model.scour.as_dict() if isinstance(model.scour, ScourState) else dict(model.scour)
+    depths = ", ".join(f"{k} {v:g} m" for k, v in state.items())
     fig.suptitle(f"Mode shapes (scaled) — scour: {depths}; ▸ remaining spring pairs, -- ground")
     fig.tight_layout()
     fig.savefig(path, dpi=110)

@@ -11,6 +11,7 @@ from collections.abc import Callable, Sequence
 from bridge_model.errors import UserError
 from scourwatch.cli.bag import add_bag, add_plot
 from scourwatch.cli.common import EXIT_USAGE, Parser
+from scourwatch.cli.design import add_design
 from scourwatch.cli.graph import add_run, add_soak
 from scourwatch.cli.keys import add_keys
 from scourwatch.cli.model import add_modes, add_simulate
@@ -22,6 +23,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = Parser(prog="scourwatch", description="Locate bridge scour from vehicle-induced vibration.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
     add_modes(sub)
+    add_design(sub)
     add_simulate(sub)
     add_run(sub)
     add_soak(sub)

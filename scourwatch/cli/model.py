@@ -27,25 +27,15 @@ def cmd_modes(args: argparse.Namespace) -> int:
         table4_text,
     )
 
+    if args.bridge:
+        return _bridge_modes(args)
     config = load_bridge_config(args.config)
     scour = ScourState.parse(args.scour)
     scour.validate_for(config)
     custom = bool(args.scour)
 
     if args.json:
-        model = assemble(config, scour)
-        s = summarise(model)
-        print(
-            json.dumps(
-                {
-                    "dof_total": s.dof_total,
-                    "dof_active": s.dof_active,
-                    "scour": scour.as_dict(),
-                    "modes": s.frequencies_hz,
-                    "dominant": s.dominant,
-                }
-            )
-        )
+        print(json.dumps(_modes_json(config, scour.as_dict())))
     elif custom:
         t0 = time.perf_counter()
         model = assemble(config, scour)
@@ -56,17 +46,77 @@ def cmd_modes(args: argparse.Namespace) -> int:
         print(table4_text(cases))
 
     if args.plot:
-        out = Path(args.plot)
-        try:
-            out.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise UsageError(f"--plot {out}: cannot create directory: {exc.strerror}") from None
+        out = _plot_dir(args.plot)
         model = assemble(config, scour)
         modes = solve_modes(model)
         written = [plot_mode_shapes(model, modes, summarise(model, modes), out / "mode_shapes.png")]
         written.append(plot_frequency_change(solve_cases(config), out / "frequency_change.png"))
         for p in written:
             print(f"wrote {p}", file=sys.stderr if args.json else sys.stdout)
+    return 0
+
+
+def _plot_dir(path: str) -> Path:
+    out = Path(path)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f"--plot {out}: cannot create directory: {exc.strerror}") from None
+    return out
+
+
+def _modes_json(config: Any, depths: dict[str, float]) -> dict[str, Any]:
+    """``modes --json``: DOF counts, the state, named modes and their dominant energy, the 12
+    lowest frequencies, each support's local mode and the sensitivities (``support_modes``)."""
+    from bridge_model.fem.bridge import assemble, layout_of
+    from bridge_model.fem.support_modes import support_modes
+
+    model = assemble(config, depths)
+    report = support_modes(config, depths)
+    return {
+        "bridge": layout_of(config).name,
+        "dof_total": model.dof_total,
+        "dof_active": model.dof_active,
+        "scour": {n: float(depths.get(n, 0.0)) for n in layout_of(config).names},
+        "modes": report.modes,
+        "dominant": report.dominant,
+        "frequencies_hz": report.frequencies_hz,
+        "local": report.local,
+        "sensitivity_percent_per_m": report.sensitivity_percent_per_m,
+    }
+
+
+def _bridge_modes(args: argparse.Namespace) -> int:
+    """``modes --bridge FILE``: any bridge's modes, local modes and sensitivities."""
+    from bridge_model.bridge_file import load_bridge
+    from bridge_model.config import check_depths, parse_depths
+    from bridge_model.fem.bridge import layout_of
+
+    if args.config:
+        raise UsageError("--bridge and --config: give one (a bridge file describes the whole bridge)")
+    if args.plot:
+        raise UsageError("--plot: mode-shape plots are drawn for the paper's bridge only (omit --bridge)")
+    config = load_bridge(args.bridge)
+    layout = layout_of(config)
+    depths = parse_depths(args.scour, layout.names)
+    check_depths(config, depths)
+    report = _modes_json(config, depths)
+    if args.json:
+        print(json.dumps(report))
+        return 0
+    print(f"{layout.name}: spans {' + '.join(f'{s:g}' for s in layout.spans_m)} m, "
+          f"{report['dof_total']} DOFs ({report['dof_active']} active)")  # fmt: skip
+    state = ", ".join(f"{n} {d:g} m" for n, d in report["scour"].items() if d) or "no scour"
+    print(f"state: {state}")
+    print("lowest frequencies, Hz: " + " ".join(f"{f:.3f}" for f in report["frequencies_hz"]))
+    names = list(report["modes"])
+    print(
+        f"{'support':<22} {'local mode Hz':>13}  " + "  ".join(f"{m:>8}" for m in names) + "   (%/m of scour)"
+    )
+    for s in layout.supports:
+        sens = report["sensitivity_percent_per_m"][s.name]
+        cells = "  ".join(f"{sens[m]:8.3f}" for m in names)
+        print(f"{s.title + ' (' + s.name + ')':<22} {report['local'][s.name]:13.3f}  {cells}")
     return 0
 
 
@@ -123,11 +173,17 @@ def add_modes(sub: Any) -> None:
         "--scour",
         action="append",
         metavar="SUPPORT=DEPTH",
-        help="scour depth in metres at lhs, pier, rhs or all (repeatable), e.g. --scour pier=2",
+        help="scour depth in metres at a support (lhs, pier, rhs on the paper's bridge, the file's names "
+        "with --bridge) or all (repeatable), e.g. --scour pier=2",
     )
     p.add_argument("--json", action="store_true", help="print one JSON object for the scour state")
     p.add_argument("--plot", metavar="DIR", help="write mode-shape and frequency-change PNGs to DIR")
     p.add_argument("--config", metavar="FILE", help=CONFIG_HELP)
+    p.add_argument(
+        "--bridge",
+        metavar="FILE",
+        help="a bridge file (SPEC §10, e.g. bridges/three_span.yaml): any bridge's modes",
+    )
     p.set_defaults(func=cmd_modes)
 
 

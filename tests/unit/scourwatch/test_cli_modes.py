@@ -30,7 +30,9 @@ def test_json_is_exactly_one_object():
     r = run("modes", "--scour", "pier=2", "--scour", "lhs=1.5", "--json")
     assert r.returncode == 0, r.stderr
     data = json.loads(r.stdout)  # raises if anything else is on stdout
-    assert set(data) == {"dof_total", "dof_active", "scour", "modes", "dominant"}
+    # issue 28 added the bridge's name, the 12 lowest frequencies, local modes and sensitivities
+    assert set(data) == {"bridge", "dof_total", "dof_active", "scour", "modes", "dominant",
+                         "frequencies_hz", "local", "sensitivity_percent_per_m"}  # fmt: skip
     assert data["scour"] == {"lhs": 1.5, "pier": 2.0, "rhs": 0.0}
     assert data["dof_total"] == 861 - 2 * (3 + 4)
     assert list(data["modes"]) == ["M1", "M2", "M3", "M4", "M5", "M6"]

@@ -1,0 +1,108 @@
+"""Each support's local mode, on any bridge, and how fast scour moves it (the paper's Fig. 5 in numbers).
+
+A support's local mode is the lowest mode whose largest share of kinetic energy is in that
+support's column and piles (SPEC §10): only its own scour moves it much, which is what lets the
+locator say *where*. On the paper's bridge these are M4 (lhs), M5 (rhs) and M6 (pier); any bridge
+is named by M1 (the lowest deck-sway mode) and its supports' local modes.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+from bridge_model.config import BridgeConfig, Depths, ScourState, depth_of, pile_lengths
+from bridge_model.fem.bridge import assemble, layout_of
+from bridge_model.fem.modes import Modes, label_modes, solve_modes
+
+N_REPORTED = 12
+"""How many of the lowest eigenfrequencies a report lists."""
+
+
+def local_modes(modes: Modes, config: BridgeConfig) -> dict[str, int]:
+    """Support name → index in ``modes`` of its local mode; ValueError naming a support whose
+    local mode is not among them."""
+    layout = layout_of(config)
+    dominant = [modes.dominant(k) for k in range(len(modes.frequencies_hz))]
+    out = {}
+    for name in layout.names:
+        hits = [k for k, d in enumerate(dominant) if d == layout.category(name)]
+        if not hits:
+            raise ValueError(f"{name}: no local mode among the lowest {len(dominant)}; solve for more modes")
+        out[name] = hits[0]
+    return out
+
+
+def named_modes(modes: Modes, config: BridgeConfig) -> dict[str, int]:
+    """Mode name → index: M1…M6 on the paper's bridge; M1 and each support's local mode (named
+    by the support) on any other."""
+    if layout_of(config).is_paper:
+        return label_modes(modes)
+    sway = [k for k in range(len(modes.frequencies_hz)) if modes.dominant(k) == "deck_horizontal"]
+    if not sway:
+        raise ValueError("M1: no deck-sway mode among the lowest modes; solve for more modes")
+    return {"M1": sway[0], **local_modes(modes, config)}
+
+
+def solve_named(config: BridgeConfig, scour: Depths) -> tuple[Modes, dict[str, int], dict[str, int]]:
+    """The lowest modes (dense: 30, more when a named or local mode lies above them), the named
+    modes and the local modes of one scour state."""
+    model = assemble(config, scour)
+    for n in (30, 60, 120):
+        modes = solve_modes(model, n)
+        try:
+            return modes, named_modes(modes, config), local_modes(modes, config)
+        except ValueError:
+            if n == 120:
+                raise
+    raise AssertionError("unreachable")
+
+
+@dataclass(frozen=True)
+class SupportModes:
+    """The modal picture of one scour state of one bridge (``scourwatch modes --json``)."""
+
+    frequencies_hz: list[float]
+    """The ``N_REPORTED`` lowest eigenfrequencies, ascending, Hz."""
+    modes: dict[str, float]
+    """Named modes, Hz (``named_modes``)."""
+    dominant: dict[str, str]
+    """Named mode → where most of its kinetic energy is (``Modes.dominant``)."""
+    local: dict[str, float]
+    """Support → its local mode's frequency, Hz."""
+    local_names: dict[str, str]
+    """Support → the name of its local mode among ``modes`` (M4, M6, M5 on the paper's bridge)."""
+    sensitivity_percent_per_m: dict[str, dict[str, float]]
+    """Support → named mode → % change of frequency per metre of that support's scour."""
+
+
+def support_modes(config: BridgeConfig, scour: Depths | None = None) -> SupportModes:
+    """Frequencies, named and local modes at ``scour``, and each named mode's sensitivity to each
+    support's scour: a forward difference over one spring spacing Δz (the next pair removed)."""
+    scour = ScourState() if scour is None else scour
+    modes, named, local = solve_named(config, scour)
+    f = {m: float(modes.frequencies_hz[k]) for m, k in named.items()}
+    sensitivity: dict[str, dict[str, float]] = {}
+    for support in layout_of(config).names:
+        other, step = _stepped(config, scour, support)
+        modes2, named2, _ = solve_named(config, other)
+        f2 = {m: float(modes2.frequencies_hz[k]) for m, k in named2.items()}
+        sensitivity[support] = {m: 100.0 * (f2[m] - f[m]) / f[m] / step for m in f}
+    return SupportModes(
+        frequencies_hz=[float(v) for v in modes.frequencies_hz[:N_REPORTED]],
+        modes=f,
+        dominant={m: modes.dominant(k) for m, k in named.items()},
+        local={s: float(modes.frequencies_hz[k]) for s, k in local.items()},
+        local_names={s: next(m for m, i in named.items() if i == k) for s, k in local.items()},
+        sensitivity_percent_per_m=sensitivity,
+    )
+
+
+def _stepped(config: BridgeConfig, scour: Depths, support: str) -> tuple[dict[str, float], float]:
+    """The state one spring spacing deeper at ``support`` and that step (m; negative, one
+    spacing shallower, where the pile has no deeper spacing to give)."""
+    depths: Mapping[str, float] = {n: depth_of(scour, n) for n in layout_of(config).names}
+    step = config.mesh.element_m
+    if depths[support] + step >= pile_lengths(config)[support] - step - 1e-9:
+        step = -step
+    return {**depths, support: depths[support] + step}, step
