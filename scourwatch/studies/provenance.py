@@ -25,13 +25,15 @@ ROLES = ("tuning", "report", "test", "bench")
 
 
 def code_version() -> str:
-    """The commit the running code came from (and whether the tree had changes), for staleness."""
+    """The commit the running code came from (and whether the tree had changes), for staleness.
+    Changes under docs/ (the committed artefacts, the seed ledger a run itself appends to) are
+    not changes of the code."""
     try:
         sha = subprocess.run(
             ["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True, timeout=10
         ).stdout.strip()
         dirty = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no"],
+            ["git", "status", "--porcelain", "--untracked-files=no", "--", ".", ":(exclude)docs"],
             cwd=ROOT, capture_output=True, text=True, timeout=10,
         ).stdout.strip()  # fmt: skip
     except (OSError, subprocess.SubprocessError):
