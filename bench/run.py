@@ -86,6 +86,41 @@ def bench_vbi(speed_kmh: float, repeats: int, crossing_only: bool = False) -> di
     }
 
 
+def bench_bridges(speed_kmh: float = 60.0, repeats: int = 2) -> list[dict[str, Any]]:
+    """The paper's bridge file beside the three-span one: one full pass (VBI, a sensor at each
+    support's pile head) and the eigen-solution of one scour state (assembly, the full
+    eigen-decomposition and the step operators, cold: what a new scour state costs)."""
+    from bridge_model.bridge_file import load_bridge
+    from bridge_model.config import SensorSpec
+    from bridge_model.fem.bridge import layout_of
+
+    root = Path(__file__).resolve().parents[1] / "bridges"
+    out = []
+    for name in ("paper", "three_span"):
+        config = load_bridge(root / f"{name}.yaml")
+        layout = layout_of(config)
+        sensors = tuple(SensorSpec(f"S{k + 1}", s.name, 0.0) for k, s in enumerate(layout.supports))
+        sim = SimulationConfig(sensors=sensors)
+        spec = PassSpec(speed_kmh=speed_kmh, road_class="A", seed=1)
+        Pass(spec, config, sim).run()  # warm-up
+        best = float("inf")
+        for _ in range(repeats):
+            p = Pass(spec, config, sim)
+            t0 = time.perf_counter()
+            p.run()
+            best = min(best, time.perf_counter() - t0)
+        eigen = float("inf")
+        for k in range(repeats):
+            state = {layout.names[-1]: 0.5 * (k + 1)}  # a state not solved before
+            t0 = time.perf_counter()
+            bridge_dynamics.__wrapped__(config, state, sim)  # uncached: a cold solve
+            eigen = min(eigen, time.perf_counter() - t0)
+        model_dofs = p.dyn.model.dof_active
+        out.append({"bridge": name, "spans_m": list(layout.spans_m), "dof_active": model_dofs,
+                    "realtime_factor": p.duration_s / best, "eigen_solution_s": eigen})  # fmt: skip
+    return out
+
+
 def _import_opensees():  # type: ignore[no-untyped-def]
     """Import openseespy, preloading the BLAS/LAPACK it bundles (its import fails without them)."""
     import importlib.util
@@ -429,6 +464,7 @@ def main() -> int:
     campaign = bench_campaign(args.campaign_days) if args.campaign_days > 0 else {"skipped": True}
     stream = bench_stream(args.stream_s) if args.stream_s > 0 else {"skipped": True}
     stream_graph = bench_stream_graph(args.stream_graph_s) if args.stream_graph_s > 0 else {"skipped": True}
+    bridges = bench_bridges()
     main_row = rows[0]
     results: dict[str, Any] = {
         "vbi_realtime_factor": main_row["realtime_factor"],
@@ -455,6 +491,7 @@ def main() -> int:
         "stream_graph": stream_graph,
         "stream_graph_realtime_factor": stream_graph.get("realtime_factor"),
         "stream_graph_messages_lost": stream_graph.get("messages_lost"),
+        "bridges": bridges,
         "machine": machine(),
         "commit": code_version(),
         "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
@@ -534,6 +571,12 @@ def print_graph_and_studies(results: dict[str, Any]) -> None:
         )
     elif not stream_graph.get("skipped"):
         print(f"stream through the graph: not measured ({stream_graph})")
+    for b in results.get("bridges", []):
+        print(
+            f"bridge {b['bridge']} (spans {' + '.join(f'{x:g}' for x in b['spans_m'])} m, {b['dof_active']}"
+            f" active DOFs): a 60 km/h pass {b['realtime_factor']:.0f}× real time (target ≥ 100×),"
+            f" one scour state's eigen-solution {b['eigen_solution_s']:.2f} s (target ≤ 0.5 s)"
+        )
 
 
 if __name__ == "__main__":

@@ -29,7 +29,7 @@ import scipy.linalg
 from numpy.typing import NDArray
 from threadpoolctl import threadpool_limits
 
-from bridge_model.config import BridgeConfig, ScourState
+from bridge_model.config import BridgeConfig, Depths, ScourState
 from bridge_model.fem.bridge import RZ, UX, UY, BridgeModel, assemble, layout_of
 from bridge_model.fem.modes import rayleigh_coefficients, rayleigh_damping_ratio
 from msgs_schema.contract import AXLE_ENTRY, AXLE_EXIT
@@ -84,7 +84,7 @@ class BridgeDynamics:
 
 
 @lru_cache(maxsize=8)
-def bridge_dynamics(config: BridgeConfig, scour: ScourState, sim: SimulationConfig) -> BridgeDynamics:
+def bridge_dynamics(config: BridgeConfig, scour: Depths, sim: SimulationConfig) -> BridgeDynamics:
     """The modal basis and step operators of one scour state, on one BLAS thread: a multi-threaded
     eigen-solve rounds differently (1e-9), and the same scenario and seed must give the same bag
     in a node, a test or a study worker, whatever their thread count."""
@@ -92,12 +92,13 @@ def bridge_dynamics(config: BridgeConfig, scour: ScourState, sim: SimulationConf
         return _bridge_dynamics(config, scour, sim)
 
 
-def _bridge_dynamics(config: BridgeConfig, scour: ScourState, sim: SimulationConfig) -> BridgeDynamics:
+def _bridge_dynamics(config: BridgeConfig, scour: Depths, sim: SimulationConfig) -> BridgeDynamics:
     model = assemble(config, scour)
     K, M = model.K.toarray(), model.M.toarray()
     w2, phi = scipy.linalg.eigh(K, M)
     if w2[0] <= 0:
-        raise ValueError(f"scour {scour.as_dict()}: the model is a mechanism (lowest eigenvalue {w2[0]:.3g})")
+        state = scour.as_dict() if isinstance(scour, ScourState) else dict(scour)
+        raise ValueError(f"scour {state}: the model is a mechanism (lowest eigenvalue {w2[0]:.3g})")
     omega = np.sqrt(w2)
     alpha, beta = rayleigh_coefficients(omega[0], omega[1], config.damping_ratio)
     zeta = rayleigh_damping_ratio(omega, alpha, beta)
