@@ -150,7 +150,7 @@ def bench_block() -> str:
 LAYOUT_PACKAGES = (
     "bridge_model", "bridge_model/fem", "scour_sim_node", "sensor_nodes", "locator_node", "msgs_schema",
     "scour_ros", "scourwatch", "scourwatch/cli", "scourwatch/graph", "scourwatch/security",
-    "scourwatch/studies", "scourwatch/live", "scourwatch/bag", "bench", "tools",
+    "scourwatch/studies", "scourwatch/design", "scourwatch/live", "scourwatch/bag", "bench", "tools",
 )  # fmt: skip
 
 
