@@ -10,6 +10,9 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
 
 from bridge_model.config import BridgeConfig, Depths, ScourState, depth_of, pile_lengths
 from bridge_model.fem.bridge import assemble, layout_of
@@ -82,11 +85,12 @@ def support_modes(config: BridgeConfig, scour: Depths | None = None) -> SupportM
     scour = ScourState() if scour is None else scour
     modes, named, local = solve_named(config, scour)
     f = {m: float(modes.frequencies_hz[k]) for m, k in named.items()}
+    mass = assemble(config, scour).M
     sensitivity: dict[str, dict[str, float]] = {}
     for support in layout_of(config).names:
         other, step = _stepped(config, scour, support)
-        modes2, named2, _ = solve_named(config, other)
-        f2 = {m: float(modes2.frequencies_hz[k]) for m, k in named2.items()}
+        modes2 = solve_modes(assemble(config, other), len(modes.frequencies_hz))
+        f2 = {m: float(modes2.frequencies_hz[k]) for m, k in tracked(modes, named, modes2, mass).items()}
         sensitivity[support] = {m: 100.0 * (f2[m] - f[m]) / f[m] / step for m in f}
     return SupportModes(
         frequencies_hz=[float(v) for v in modes.frequencies_hz[:N_REPORTED]],
@@ -96,6 +100,16 @@ def support_modes(config: BridgeConfig, scour: Depths | None = None) -> SupportM
         local_names={s: next(m for m, i in named.items() if i == k) for s, k in local.items()},
         sensitivity_percent_per_m=sensitivity,
     )
+
+
+def tracked(base: Modes, named: Mapping[str, int], other: Modes, mass: Any) -> dict[str, int]:
+    """Each named mode of ``base`` in ``other``: the mode whose shape is most like it (the
+    mass-weighted modal assurance criterion; shapes are mass-normalised). Near-equal local modes
+    (identical piers) swap their energy labels between neighbouring states; their shapes do not
+    jump, so a sensitivity follows one physical mode."""
+    shapes = base.shapes[:, list(named.values())]
+    mac = (shapes.T @ (mass @ other.shapes)) ** 2
+    return {m: int(np.argmax(mac[i])) for i, m in enumerate(named)}
 
 
 def _stepped(config: BridgeConfig, scour: Depths, support: str) -> tuple[dict[str, float], float]:

@@ -241,3 +241,27 @@ def test_the_cli_refuses_a_bad_bridge_file_in_one_line_exit_2(tmp_path):
     r = subprocess.run([sys.executable, "-m", "scourwatch", "modes", "--bridge", str(missing)],
                        capture_output=True, text=True, cwd=ROOT, timeout=120)  # fmt: skip
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1 and "cannot read" in r.stderr
+
+
+def test_a_sensitivity_follows_one_physical_mode_across_the_step():
+    """Identical piers share near-equal modes whose energy labels swap between neighbouring scour
+    states; the sensitivity must follow the shape (MAC ≥ 0.9 to the base mode), never jump to
+    another mode that took the label."""
+    from bridge_model.fem.bridge import assemble
+    from bridge_model.fem.modes import solve_modes
+    from bridge_model.fem.support_modes import solve_named, tracked
+
+    spec = _spec()
+    spec["spans_m"] = [20.0, 25.0, 30.0, 30.0, 25.0, 20.0]
+    west, _, pier, east = spec["supports"]
+    spec["supports"] = [west, *(dict(pier, name=f"p{i}") for i in range(1, 6)), east]
+    config = bridge_from_dict(spec)
+    base, named, _ = solve_named(config, {})
+    deeper = solve_modes(assemble(config, {"p4": 0.5}), len(base.frequencies_hz))
+    mass = assemble(config, {}).M
+    for mode, k in tracked(base, named, deeper, mass).items():
+        mac = float((base.shapes[:, named[mode]] @ (mass @ deeper.shapes[:, k])) ** 2)
+        assert mac >= 0.9, (mode, mac)
+        # 0.5 m of scour moves no mode by more than a few per cent: a jump would be a different mode
+        f0, f1 = base.frequencies_hz[named[mode]], deeper.frequencies_hz[k]
+        assert abs(f1 / f0 - 1) < 0.03, (mode, f0, f1)
