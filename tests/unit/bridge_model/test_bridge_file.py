@@ -265,3 +265,24 @@ def test_a_sensitivity_follows_one_physical_mode_across_the_step():
         # 0.5 m of scour moves no mode by more than a few per cent: a jump would be a different mode
         f0, f1 = base.frequencies_hz[named[mode]], deeper.frequencies_hz[k]
         assert abs(f1 / f0 - 1) < 0.03, (mode, f0, f1)
+
+
+def test_modes_with_a_bridge_file_refuses_what_it_cannot_do_in_one_line():
+    for args, says in (
+        (["--bridge", "bridges/three_span.yaml", "--config", "x.yaml"], "--bridge and --config: give one"),
+        (["--bridge", "bridges/three_span.yaml", "--plot", "out"], "--plot: mode-shape plots are drawn"),
+        (
+            ["--bridge", "bridges/three_span.yaml", "--scour", "lhs=1"],
+            "unknown support 'lhs' (choose west, p1",
+        ),
+        (
+            ["--bridge", "bridges/three_span.yaml", "--scour", "p1=14.6"],
+            "scour p1 = 14.6 m: must be less than 14.5",
+        ),
+    ):
+        r = subprocess.run([sys.executable, "-m", "scourwatch", "modes", *args],
+                           capture_output=True, text=True, cwd=ROOT, timeout=120)  # fmt: skip
+        assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1 and says in r.stderr, (
+            args,
+            r.stderr,
+        )
