@@ -226,11 +226,10 @@ TABLES = {
 
 DOCS = README.parent / "docs"
 PAGES = {
-    README: ("bench", "layout"),
+    README: ("bench", "layout", "design"),
     DOCS / "science.md": ("study",),
     DOCS / "graph.md": ("sensors",),
     DOCS / "ros.md": ("topics", "parameters"),
-    DOCS / "bridges.md": ("design",),
 }
 """Which generated blocks each page holds (each block lives on one page)."""
 
