@@ -326,16 +326,6 @@ class ScourState:
             depths = {k: v for k, v in depths.items() if v}
         check_depths(config, depths)
 
-    def buried_fraction(self, config: BridgeConfig, support: str, depth_m: Any) -> Any:
-        """Share of each spring's tributary length (z − Δz, z] still below the scoured bed.
-
-        A spring pair entirely above the bed (z ≤ d) is removed; the pair at the scour front keeps
-        its buried fraction (z − d)/Δz of its stiffness; pairs below keep all of it. At whole
-        spring spacings this is the paper's rule (the top d/Δz pairs removed).
-        """
-        self.validate_for(config)
-        return buried_fraction(config, getattr(self, support), depth_m)
-
 
 Depths = ScourState | Mapping[str, float]
 """Scour per support: the paper's ``ScourState``, or support name → depth (m) on any bridge."""
@@ -360,6 +350,11 @@ def parse_depths(items: list[str] | None, supports: tuple[str, ...]) -> dict[str
         for s in supports if name == "all" else (name,):
             depths[s] = depth
     return depths
+
+
+def depths_dict(scour: Depths) -> dict[str, float]:
+    """A scour state as support → depth (m), whichever form it came in."""
+    return scour.as_dict() if isinstance(scour, ScourState) else {k: float(v) for k, v in scour.items()}
 
 
 def depth_of(scour: Depths, support: str) -> float:
@@ -397,7 +392,10 @@ def check_depths(config: BridgeConfig, depths: Mapping[str, float]) -> None:
 
 
 def buried_fraction(config: BridgeConfig, scour_m: float, depth_m: Any) -> Any:
-    """Share of each spring's tributary length (z − Δz, z] below a bed scoured ``scour_m`` deep."""
+    """Share of each spring's tributary length (z − Δz, z] still below a bed scoured ``scour_m``
+    deep. A spring pair entirely above the bed (z ≤ d) is removed; the pair at the scour front
+    keeps its buried fraction (z − d)/Δz of its stiffness; pairs below keep all of it. At whole
+    spring spacings this is the paper's rule (the top d/Δz pairs removed)."""
     dz = config.mesh.element_m
     return np.clip((np.asarray(depth_m, dtype=float) - scour_m) / dz, 0.0, 1.0)
 

@@ -29,7 +29,7 @@ import scipy.linalg
 from numpy.typing import NDArray
 from threadpoolctl import threadpool_limits
 
-from bridge_model.config import BridgeConfig, Depths, ScourState
+from bridge_model.config import BridgeConfig, Depths, depths_dict
 from bridge_model.fem.bridge import RZ, UX, UY, BridgeModel, assemble, layout_of
 from bridge_model.fem.modes import rayleigh_coefficients, rayleigh_damping_ratio
 from msgs_schema.contract import AXLE_ENTRY, AXLE_EXIT
@@ -97,8 +97,9 @@ def _bridge_dynamics(config: BridgeConfig, scour: Depths, sim: SimulationConfig)
     K, M = model.K.toarray(), model.M.toarray()
     w2, phi = scipy.linalg.eigh(K, M)
     if w2[0] <= 0:
-        state = scour.as_dict() if isinstance(scour, ScourState) else dict(scour)
-        raise ValueError(f"scour {state}: the model is a mechanism (lowest eigenvalue {w2[0]:.3g})")
+        raise ValueError(
+            f"scour {depths_dict(scour)}: the model is a mechanism (lowest eigenvalue {w2[0]:.3g})"
+        )
     omega = np.sqrt(w2)
     alpha, beta = rayleigh_coefficients(omega[0], omega[1], config.damping_ratio)
     zeta = rayleigh_damping_ratio(omega, alpha, beta)

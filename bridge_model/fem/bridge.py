@@ -6,7 +6,7 @@ deck, rigidly framed into it, over one lumped pile line reaching y = −L_pile. 
 vertical spring (a *pair*) sits at every pile node below the head; each spring is a 2-DOF element
 whose far end is grounded. Scour of depth d (any real number of metres) removes every pair whose
 tributary length (z − Δz, z] lies above the scoured bed and keeps the buried fraction (z − d)/Δz of
-the pair at the scour front (``ScourState.buried_fraction``). DOF count: each remaining spring keeps
+the pair at the scour front (``config.buried_fraction``). DOF count: each remaining spring keeps
 its grounded far end, so ``dof_total`` = 861 − 2 × (pairs removed), pairs removed = ⌊d/Δz⌋ at each
 support (the front pair stays while any of it is buried); ``dof_active`` stays 678, since grounded
 ends are eliminated.

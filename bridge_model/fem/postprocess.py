@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from bridge_model.config import BridgeConfig, ScourState
+from bridge_model.config import BridgeConfig, ScourState, depths_dict
 from bridge_model.fem.bridge import BridgeModel, assemble
 from bridge_model.fem.modes import ModalSummary, Modes, solve_modes, summarise
 from bridge_model.paper import CASES, MODE_NAMES, TABLE4_HZ
@@ -118,8 +118,7 @@ def plot_mode_shapes(model: BridgeModel, modes: Modes, summary: ModalSummary, pa
         ax.set_xlabel("x along deck (m)")
     for ax in axes[:, 0]:
         ax.set_ylabel("elevation above pile heads (m)")
-    state = model.scour.as_dict() if isinstance(model.scour, ScourState) else dict(model.scour)
-    depths = ", ".join(f"{k} {v:g} m" for k, v in state.items())
+    depths = ", ".join(f"{k} {v:g} m" for k, v in depths_dict(model.scour).items())
     fig.suptitle(f"Mode shapes (scaled) — scour: {depths}; ▸ remaining spring pairs, -- ground")
     fig.tight_layout()
     fig.savefig(path, dpi=110)

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from bridge_model.config import BridgeConfig, Depths, ScourState, depth_of, pile_lengths
-from bridge_model.fem.bridge import assemble, layout_of
+from bridge_model.fem.bridge import BridgeModel, assemble, layout_of
 from bridge_model.fem.modes import Modes, label_modes, solve_modes
 
 N_REPORTED = 12
@@ -50,7 +50,12 @@ def named_modes(modes: Modes, config: BridgeConfig) -> dict[str, int]:
 def solve_named(config: BridgeConfig, scour: Depths) -> tuple[Modes, dict[str, int], dict[str, int]]:
     """The lowest modes (dense: 30, more when a named or local mode lies above them), the named
     modes and the local modes of one scour state."""
-    model = assemble(config, scour)
+    return _named_of(assemble(config, scour))
+
+
+def _named_of(model: BridgeModel) -> tuple[Modes, dict[str, int], dict[str, int]]:
+    """``solve_named`` of an assembled model."""
+    config = model.config
     for n in (30, 60, 120):
         modes = solve_modes(model, n)
         try:
@@ -65,6 +70,9 @@ def solve_named(config: BridgeConfig, scour: Depths) -> tuple[Modes, dict[str, i
 class SupportModes:
     """The modal picture of one scour state of one bridge (``scourwatch modes --json``)."""
 
+    dof_total: int
+    dof_active: int
+    """The model's DOF counts (``BridgeModel``)."""
     frequencies_hz: list[float]
     """The ``N_REPORTED`` lowest eigenfrequencies, ascending, Hz."""
     modes: dict[str, float]
@@ -83,16 +91,18 @@ def support_modes(config: BridgeConfig, scour: Depths | None = None) -> SupportM
     """Frequencies, named and local modes at ``scour``, and each named mode's sensitivity to each
     support's scour: a forward difference over one spring spacing Δz (the next pair removed)."""
     scour = ScourState() if scour is None else scour
-    modes, named, local = solve_named(config, scour)
+    model = assemble(config, scour)
+    modes, named, local = _named_of(model)
     f = {m: float(modes.frequencies_hz[k]) for m, k in named.items()}
-    mass = assemble(config, scour).M
     sensitivity: dict[str, dict[str, float]] = {}
     for support in layout_of(config).names:
         other, step = _stepped(config, scour, support)
         modes2 = solve_modes(assemble(config, other), len(modes.frequencies_hz))
-        f2 = {m: float(modes2.frequencies_hz[k]) for m, k in tracked(modes, named, modes2, mass).items()}
+        f2 = {m: float(modes2.frequencies_hz[k]) for m, k in tracked(modes, named, modes2, model.M).items()}
         sensitivity[support] = {m: 100.0 * (f2[m] - f[m]) / f[m] / step for m in f}
     return SupportModes(
+        dof_total=model.dof_total,
+        dof_active=model.dof_active,
         frequencies_hz=[float(v) for v in modes.frequencies_hz[:N_REPORTED]],
         modes=f,
         dominant={m: modes.dominant(k) for m, k in named.items()},

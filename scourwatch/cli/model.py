@@ -68,15 +68,14 @@ def _plot_dir(path: str) -> Path:
 def _modes_json(config: Any, depths: dict[str, float]) -> dict[str, Any]:
     """``modes --json``: DOF counts, the state, named modes and their dominant energy, the 12
     lowest frequencies, each support's local mode and the sensitivities (``support_modes``)."""
-    from bridge_model.fem.bridge import assemble, layout_of
+    from bridge_model.fem.bridge import layout_of
     from bridge_model.fem.support_modes import support_modes
 
-    model = assemble(config, depths)
     report = support_modes(config, depths)
     return {
         "bridge": layout_of(config).name,
-        "dof_total": model.dof_total,
-        "dof_active": model.dof_active,
+        "dof_total": report.dof_total,
+        "dof_active": report.dof_active,
         "scour": {n: float(depths.get(n, 0.0)) for n in layout_of(config).names},
         "modes": report.modes,
         "dominant": report.dominant,
@@ -89,7 +88,7 @@ def _modes_json(config: Any, depths: dict[str, float]) -> dict[str, Any]:
 def _bridge_modes(args: argparse.Namespace) -> int:
     """``modes --bridge FILE``: any bridge's modes, local modes and sensitivities."""
     from bridge_model.bridge_file import load_bridge
-    from bridge_model.config import check_depths, parse_depths
+    from bridge_model.config import parse_depths
     from bridge_model.fem.bridge import layout_of
 
     if args.config:
@@ -99,8 +98,7 @@ def _bridge_modes(args: argparse.Namespace) -> int:
     config = load_bridge(args.bridge)
     layout = layout_of(config)
     depths = parse_depths(args.scour, layout.names)
-    check_depths(config, depths)
-    report = _modes_json(config, depths)
+    report = _modes_json(config, depths)  # assembling the state checks its depths
     if args.json:
         print(json.dumps(report))
         return 0
