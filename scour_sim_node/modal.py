@@ -101,17 +101,26 @@ def modal_basis(
     return ModalBasis(omega, zeta, np.ascontiguousarray(phi[ux]), phi_M, share, config.damping_ratio)
 
 
-def free_decay(basis: ModalBasis, u0: Array, v0: Array, n_samples: int, fs_hz: float) -> Array:
-    """Sensor accelerations (n_samples × sensors, m/s²) of the free decay from (u₀, v₀), sample 0
-    at the start; exact for the basis's modes."""
+def decay_poles(
+    basis: ModalBasis, u0: Array, v0: Array
+) -> tuple[NDArray[np.complex128], NDArray[np.complex128]]:
+    """Each mode's pole s_k and complex modal acceleration C_k s_k² of the free decay from
+    (u₀, v₀): q_k(t) = Re(C_k e^{s_k t}) with C_k = q₀ − i (q̇₀ + ζω q₀)/ω_d, so
+    q̈_k(t) = Re(C_k s_k² e^{s_k t}) and |C_k s_k²| is the mode's acceleration amplitude."""
     q0 = basis.phi_M @ u0
     qd0 = basis.phi_M @ v0
     w, z = basis.omega, basis.zeta
     wd = w * np.sqrt(1.0 - z**2)
     sk = -z * w + 1j * wd
-    # q_k(t) = Re(C_k e^{s_k t}) with C_k = q0 − i (q̇0 + ζω q0)/ω_d; q̈_k = Re(C_k s_k² e^{s_k t})
     ck = q0 - 1j * (qd0 + z * w * q0) / wd
-    weights = (ck * sk**2)[:, None] * basis.phi_sensor.T
+    return sk, ck * sk**2
+
+
+def free_decay(basis: ModalBasis, u0: Array, v0: Array, n_samples: int, fs_hz: float) -> Array:
+    """Sensor accelerations (n_samples × sensors, m/s²) of the free decay from (u₀, v₀), sample 0
+    at the start; exact for the basis's modes."""
+    sk, acc = decay_poles(basis, u0, v0)
+    weights = acc[:, None] * basis.phi_sensor.T
     # e^{s t} over one block of samples, then block starts by one exponential each (a product
     # per sample instead of a complex exp: 7× faster, equal to rounding)
     block = min(n_samples, 512)

@@ -31,7 +31,7 @@ from bridge_model.fem.support_modes import SupportModes, support_modes
 from bridge_model.layout import BridgeLayout
 from locator_node.identify import crlb_sigma_hz
 from scour_sim_node.config import PassSpec, SimulationConfig
-from scour_sim_node.modal import ModalBasis, modal_basis
+from scour_sim_node.modal import ModalBasis, decay_poles, modal_basis
 from scour_sim_node.vbi import Pass
 
 G = 9.80665
@@ -70,10 +70,6 @@ class Design:
     windows_per_day: int
     z_star: float
     placements: tuple[Placement, ...]
-
-    @property
-    def sensors(self) -> tuple[SensorSpec, ...]:
-        return tuple(p.sensor for p in self.placements)
 
 
 def propose(
@@ -125,18 +121,14 @@ def _amplitudes(
     """Candidates × modes: each mode's acceleration amplitude at each candidate as a truck leaves
     (median over ``passes`` healthy VBI passes at 40–90 km/h on class A–B roads)."""
     rng = np.random.default_rng([seed, 28])
-    w, z = basis.omega, basis.zeta
-    wd = w * np.sqrt(1.0 - z**2)
-    s = -z * w + 1j * wd
     per_pass = []
     for _ in range(passes):
         spec = PassSpec(
             float(rng.uniform(40, 90)), str(rng.choice(["A", "B"])), int(rng.integers(2**31)), ScourState()
         )
         u0, v0, _ = Pass(spec, config, sim).departure_state()
-        q0, qd0 = basis.phi_M @ u0, basis.phi_M @ v0
-        ck = q0 - 1j * (qd0 + z * w * q0) / wd
-        per_pass.append(np.abs(ck * s**2)[None, :] * np.abs(basis.phi_sensor))
+        _, acc = decay_poles(basis, u0, v0)
+        per_pass.append(np.abs(acc)[None, :] * np.abs(basis.phi_sensor))
     return np.median(np.stack(per_pass), axis=0)
 
 
