@@ -221,11 +221,8 @@ def _section(raw: Any, where: str) -> Section:
 
 
 def _build(default: Any, raw: Any, where: str) -> Any:
-    try:
-        return build_dataclass(default, raw if raw is not None else {}, where)
-    except ConfigError as exc:
-        msg = str(exc)
-        raise ConfigError(msg if msg.startswith(where) else f"{where}.{msg}") from None
+    """``build_dataclass`` (its errors already name ``where``), an empty block as no overrides."""
+    return build_dataclass(default, raw if raw is not None else {}, where)
 
 
 def _positive(raw: Any, where: str) -> float:
