@@ -399,6 +399,9 @@ class LocatorNode(ScourNode):
     def _publish_status(self) -> None:
         now = time.monotonic()
         gone = sorted({*self.liveness.offline, *self._refused})
+        # Pending first: read after the counts, a decision ending on the worker meanwhile could
+        # show its pass counted and none pending, yet the alert count from before its alert.
+        pending = self._pending
         values: dict[str, Any] = {
             **self.tally.values(),
             # Passes reported on /scour/modes (decided or flagged): with "alerts", a listener knows
@@ -407,7 +410,7 @@ class LocatorNode(ScourNode):
             **status.baseline_values(self.locator),
             "offline": ",".join(gone) or "none",
             "alerts_signed_by": self.alert_signer if self.alert_key is not None else "nobody (unsigned)",
-            "decisions_pending": self._pending,
+            "decisions_pending": pending,
             "last_window": self.tally.last_window or "none",
             **status.stream_values(self.feed.windows if self.feed else None, self.online()),
             **status.model_values(self.locator),

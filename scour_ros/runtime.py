@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import faulthandler
 import os
 import signal
 import sys
@@ -19,6 +20,10 @@ LOCALHOST_PROFILE = Path(__file__).with_name("fastdds_localhost.xml")
 
 
 SPIN_SLICE_S = 0.2  # an executor turn's longest wait: how late a signal may be handled
+EXIT_DUMP_S = 9.0
+"""A node whose exit path (acknowledgements, teardown) takes longer than this writes every
+thread's stack into its log: the launcher escalates to SIGTERM at 12 s, and a hang there must
+leave evidence of where it was (``faulthandler``; SIGUSR1 does the same at any time)."""
 
 BLAS_THREAD_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 """One BLAS thread per node process: each node is one pipeline, seven of them share the machine's
@@ -88,10 +93,11 @@ class publishing:
 
     def __exit__(self, *exc: object) -> None:
         _Interrupts.held -= 1
-        if not _Interrupts.held and _Interrupts.pending:
+        # An exception already on its way out keeps the interrupt pending: a caller that catches
+        # it must not swallow the signal too (the next step out of ``publishing()`` raises it).
+        if not _Interrupts.held and _Interrupts.pending and exc[0] is None:
             _Interrupts.pending = False
-            if exc[0] is None:
-                raise KeyboardInterrupt
+            raise KeyboardInterrupt
 
 
 class GraphIncomplete(TimeoutError):
@@ -137,6 +143,7 @@ def spin_node(
     rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
     signal.signal(signal.SIGINT, _interrupt)
     signal.signal(signal.SIGTERM, _interrupt)
+    faulthandler.register(signal.SIGUSR1, all_threads=True)  # the launcher's "where are you?"
     node = None
     code = 0
     try:
@@ -161,6 +168,7 @@ def spin_node(
     finally:
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second signal must not cut the goodbye short
         signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        faulthandler.dump_traceback_later(EXIT_DUMP_S)
         if node is not None:
             try:
                 node.on_shutdown()
@@ -168,6 +176,7 @@ def spin_node(
                 pass
             node.destroy_node()
         rclpy.try_shutdown()
+        faulthandler.cancel_dump_traceback_later()
     return code
 
 

@@ -156,6 +156,13 @@ def run_status(result: RunResult, log_dir: str) -> int:
     if result.timed_out:
         print(f"scourwatch run: timed out with {len(result.windows)} passes processed", file=sys.stderr)
         return 1
+    if result.alerts_unheard:
+        print(
+            f"scourwatch run: the locator published {result.locator_counts[1]} alert(s) and this run "
+            f"heard {len(result.alerts)}: {result.alerts_unheard} never arrived (logs in {log_dir})",
+            file=sys.stderr,
+        )
+        return 1
     return 0
 
 

@@ -155,14 +155,19 @@ def _let_live_views_show(monitor: Monitor) -> None:
 
 
 def wait_for_alerts(monitor: Monitor, result: RunResult) -> None:
-    """Until the locator's status says it has reported every pass heard and the monitor holds as
-    many alerts as it published, or ``ALERT_WAIT_S`` (a restarted locator counts from zero)."""
+    """Until the locator's status says it has reported every pass heard, has no decision still
+    being taken (a pass is reported on /scour/modes before its alert is published: a status
+    between the two counts the pass without its alert), and the monitor holds as many alerts as
+    it published; or ``ALERT_WAIT_S`` (a restarted locator counts from zero). Alerts the locator
+    says it published and the run never heard are kept in ``alerts_unheard``: said, never lost
+    quietly."""
     t_end = time.monotonic() + ALERT_WAIT_S
     while time.monotonic() < t_end:
         monitor.spin(0.05)
         passes, alerts = result.locator_counts
-        if passes >= len(result.windows) and len(result.alerts) >= alerts:
+        if passes >= len(result.windows) and len(result.alerts) >= alerts and not result.decisions_pending:
             return
+    result.alerts_unheard = max(0, result.locator_counts[1] - len(result.alerts))
 
 
 def _read_stats(stats_dir: Path) -> dict[str, Any]:

@@ -44,6 +44,8 @@ class RunResult:
     stream_told_wall: float = 0.0
     """Monotonic time ``stream_told_s`` last moved."""
     decisions_pending: int = 0
+    alerts_unheard: int = 0
+    """Alerts the locator's status counts as published that never reached the run (it fails)."""
     untrusted: list[tuple[Alert, str]] = field(default_factory=list)
     """Alerts heard that were not signed by a trusted signer (and why): never counted as alerts."""
 

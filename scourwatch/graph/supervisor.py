@@ -91,6 +91,18 @@ class Supervisor:
                 n.log.close()
 
 
+def _ask_where(nodes: list[NodeProcess], settle_s: float = 0.5) -> None:
+    """SIGUSR1 before a SIGKILL: every node writes its threads' stacks into its log
+    (``faulthandler``, registered by ``spin_node``), so a hung exit leaves evidence of where."""
+    for n in nodes:
+        assert n.proc is not None
+        try:
+            n.proc.send_signal(signal.SIGUSR1)
+        except ProcessLookupError:
+            pass
+    time.sleep(settle_s)
+
+
 def _stop(nodes: list[NodeProcess], grace_s: float = 12.0) -> None:
     """SIGINT, then SIGTERM, then SIGKILL. The grace covers a node's exit path: up to 5 s waiting
     for its last messages to be acknowledged (``ScourNode.on_shutdown``; all 5 s when a reader has
@@ -114,6 +126,8 @@ def _stop(nodes: list[NodeProcess], grace_s: float = 12.0) -> None:
                 n.stopped += f" (exited in {time.monotonic() - t0:.1f} s)"
                 alive.remove(n)
             time.sleep(0.05)
+        if sig == signal.SIGKILL and alive:
+            _ask_where(alive)
         for n in alive:
             assert n.proc is not None
             try:

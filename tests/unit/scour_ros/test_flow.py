@@ -181,3 +181,22 @@ def test_a_signal_lands_between_executor_turns_never_inside_one(monkeypatch):
     with pytest.raises(KeyboardInterrupt):
         runtime.rclpy_spin_once(object(), 0.0)
     assert fake.finished == [0, 1]
+
+
+def test_an_interrupt_outlives_an_exception_that_a_caller_catches():
+    """A signal held while an exception leaves ``publishing()`` stays pending: had it been
+    dropped with the exception, a caller that catches the exception would keep spinning and the
+    launcher's SIGINT would be lost (the node then only goes at SIGKILL)."""
+    from scour_ros import runtime
+
+    try:
+        with runtime.publishing():
+            runtime._interrupt(2, None)
+            raise RuntimeError("publish failed")
+    except RuntimeError:
+        pass
+    assert runtime._Interrupts.pending
+    with pytest.raises(KeyboardInterrupt):
+        with runtime.publishing():
+            pass  # the next step out raises it
+    assert not runtime._Interrupts.pending and runtime._Interrupts.held == 0

@@ -49,3 +49,34 @@ def test_no_alert_reported_returns_at_once_and_a_silent_locator_is_given_up_on(m
     t0 = time.monotonic()
     wait_for_alerts(LateWire(result, 99.0, (2, 0)), result)  # type: ignore[arg-type]
     assert 0.6 <= time.monotonic() - t0 < 1.5
+
+
+class DecidingWire(LateWire):
+    """The locator's status counts the last pass (its modes are out) while its decision is still
+    being taken; the alert follows ``delay_s`` later."""
+
+    def spin(self, seconds: float) -> None:
+        time.sleep(seconds)
+        if time.monotonic() - self.t0 >= self.delay_s and not self.result.alerts:
+            self.result.alerts.append(alert(1))
+            self.result.locator_counts, self.result.decisions_pending = self.status, 0
+
+
+def test_a_pass_reported_before_its_alert_is_waited_for_while_its_decision_is_pending():
+    """CI (graph, isolated host): the run ended with the locator's ALERT in its log and none
+    heard, on a status that counted the pass but not yet its alert."""
+    result = RunResult(windows={0: {}, 1: {}}, locator_counts=(2, 0), decisions_pending=1)
+    wait_for_alerts(DecidingWire(result, 0.5, (2, 1)), result)  # type: ignore[arg-type]
+    assert [a.pass_id for a in result.alerts] == [1] and result.alerts_unheard == 0
+
+
+def test_alerts_the_locator_published_and_the_run_never_heard_are_said(monkeypatch, capsys):
+    from scourwatch.cli.graph import run_status
+
+    monkeypatch.setattr(launch, "ALERT_WAIT_S", 0.3)
+    result = RunResult(windows={0: {}, 1: {}}, locator_counts=(2, 1))
+    wait_for_alerts(LateWire(result, 99.0, (2, 1)), result)  # type: ignore[arg-type]
+    assert result.alerts_unheard == 1
+    assert run_status(result, "LOGS") == 1
+    err = capsys.readouterr().err
+    assert "published 1 alert(s) and this run heard 0" in err and "LOGS" in err
