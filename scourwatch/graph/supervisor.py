@@ -78,8 +78,8 @@ class Supervisor:
     def stop(self, interrupted: bool) -> None:
         """Stop everything, the recorder last (so it holds what the others published); a node
         that then exits badly (not by our signal) is counted failed."""
-        _stop([n for n in self.nodes if n.name != "scour_record"])
-        _stop([n for n in self.nodes if n.name == "scour_record"])
+        stop_nodes([n for n in self.nodes if n.name != "scour_record"])
+        stop_nodes([n for n in self.nodes if n.name == "scour_record"])
         for n in self.nodes:
             if (
                 n.returncode not in (0, None, -signal.SIGINT, 130)
@@ -103,7 +103,7 @@ def _ask_where(nodes: list[NodeProcess], settle_s: float = 0.5) -> None:
     time.sleep(settle_s)
 
 
-def _stop(nodes: list[NodeProcess], grace_s: float = 12.0) -> None:
+def stop_nodes(nodes: list[NodeProcess], grace_s: float = 12.0) -> None:
     """SIGINT, then SIGTERM, then SIGKILL. The grace covers a node's exit path: up to 5 s waiting
     for its last messages to be acknowledged (``ScourNode.on_shutdown``; all 5 s when a reader has
     crashed, as it stays matched until its lease ends), the interrupt's latency (≤ 0.5 s) and the

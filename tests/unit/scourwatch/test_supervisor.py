@@ -7,7 +7,7 @@ import sys
 import time
 
 from scourwatch.graph.nodes import NodeProcess
-from scourwatch.graph.supervisor import _stop
+from scourwatch.graph.supervisor import stop_nodes
 
 # A process that ignores SIGINT and SIGTERM (as a node hung in its exit path does, having set
 # both to SIG_IGN) and answers SIGUSR1 with its stacks, as spin_node registers it.
@@ -32,7 +32,7 @@ def test_a_node_that_will_not_stop_writes_where_it_hangs_before_it_is_killed(tmp
     deadline = time.monotonic() + 20
     while "ready" not in log_path.read_text() and time.monotonic() < deadline:
         time.sleep(0.05)
-    _stop([node], grace_s=0.5)
+    stop_nodes([node], grace_s=0.5)
     node.log.close()
     text = log_path.read_text()
     assert node.proc.returncode == -9, node.stopped
