@@ -9,7 +9,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export ROS_DOMAIN_ID ?= 42
 export MPLBACKEND ?= Agg
 
-.PHONY: install test test-net test-load test-colcon test-traffic test-startup test-startup-plain demo lint bench design study soak soak-sweep sample-bag clean
+.PHONY: install test test-net test-load test-colcon test-traffic test-startup test-startup-plain demo lint bench design bridge-trial study soak soak-sweep sample-bag clean
 
 install: $(STAMP)
 	@$(PY) -m scour_ros.build_interfaces
@@ -67,6 +67,15 @@ design: install
 		$(VENV)/bin/scourwatch design --bridge bridges/$$b.yaml --noise-density 25 --seed $(DESIGN_SEED) \
 			--seed-role report --json > docs/design/$$b.json || exit 1; done
 	$(PY) -m tools.docs
+
+# The any-bridge locator on the shipped three-span in the pure cores (tools/bridge_trial.py): the
+# design's sensors written into bridges/three_span_instrumented.yaml, then healthy and scoured passes.
+TRIAL_SEED ?= 2802
+bridge-trial: install
+	$(VENV)/bin/scourwatch design --bridge bridges/three_span.yaml --noise-density 25 --seed $(DESIGN_SEED) \
+		--write bridges/three_span_instrumented.yaml
+	$(PY) -m tools.bridge_trial --bridge bridges/three_span_instrumented.yaml --noise-density 1 \
+		--baseline 10 --passes 5 --seed $(TRIAL_SEED) --seed-role report --json docs/bridges/three_span_trial.json
 
 bench: install
 	$(PY) -m pip install --quiet -e '.[bench]'

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, TypeVar
@@ -329,6 +329,45 @@ class ScourState:
 
 Depths = ScourState | Mapping[str, float]
 """Scour per support: the paper's ``ScourState``, or support name → depth (m) on any bridge."""
+
+
+class SupportDepths(Mapping[str, float]):
+    """Support name → scour depth (m) on any bridge, frozen and hashable: a cache key for one
+    scour state's dynamics, as ``ScourState`` is for the paper's bridge. Supports not named
+    have none."""
+
+    __slots__ = ("_items",)
+
+    def __init__(self, depths: Mapping[str, float] | None = None) -> None:
+        self._items = tuple(sorted((str(k), float(v)) for k, v in (depths or {}).items() if float(v) != 0.0))
+
+    def __getitem__(self, key: str) -> float:
+        for k, v in self._items:
+            if k == key:
+                return v
+        raise KeyError(key)
+
+    def __iter__(self) -> Iterator[str]:
+        return (k for k, _ in self._items)
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+    def __hash__(self) -> int:
+        return hash(self._items)
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, SupportDepths) and other._items == self._items
+
+    def __repr__(self) -> str:
+        return f"SupportDepths({dict(self._items)})"
+
+    def validate_for(self, config: BridgeConfig) -> None:
+        """As ``ScourState.validate_for``: every depth names a support and leaves pile buried."""
+        check_depths(config, dict(self._items))
+
+    def as_dict(self) -> dict[str, float]:
+        return dict(self._items)
 
 
 def parse_depths(items: list[str] | None, supports: tuple[str, ...]) -> dict[str, float]:

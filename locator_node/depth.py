@@ -19,12 +19,9 @@ from itertools import product
 import numpy as np
 
 from bridge_model.config import BridgeConfig, ScourState
-from bridge_model.fem.bridge import assemble
-from bridge_model.fem.modes import labelled_frequencies
-from bridge_model.names import SUPPORTS
-
-LOCAL_MODE = {"lhs": "M4", "rhs": "M5", "pier": "M6"}
-"""The local mode that reveals each support (paper §4.3)."""
+from bridge_model.fem.bridge import assemble, layout_of
+from bridge_model.fem.support_modes import named_frequencies
+from locator_node.bridge_plan import LOCAL_MODE
 
 
 @dataclass(frozen=True)
@@ -57,7 +54,7 @@ class Inversion:
 
     @property
     def supports(self) -> list[str]:
-        return [s for s in SUPPORTS if self.grid_depths_m[s] > 0]
+        return [s for s, d in self.grid_depths_m.items() if d > 0]
 
     @property
     def sigma_fit_m(self) -> dict[str, float]:
@@ -88,32 +85,41 @@ class Inversion:
 
 
 class ShiftModel:
-    """Predicted % shifts of M1–M6 for a scour state, from the FE eigen analysis (cached)."""
+    """Predicted % shifts of the named modes (M1–M6 on the paper's bridge; M1 and each support's
+    local mode on any other) for a scour state, from the FE eigen analysis (cached). A state is a
+    tuple of depths, one per support left to right (``supports``)."""
 
     def __init__(self, config: BridgeConfig | None = None, max_depth_m: float = 6.0) -> None:
         self.config = config or BridgeConfig()
+        layout = layout_of(self.config)
+        self.supports: tuple[str, ...] = layout.names
+        self.local_mode = dict(LOCAL_MODE) if layout.is_paper else {s: s for s in self.supports}
+        """Support → its local mode's name."""
         self.step_m = self.config.mesh.element_m
-        self.max_depth_m = min(max_depth_m, self.config.geometry.pile_length_m - self.step_m)
+        shortest = min(s.pile_length_m for s in layout.supports)
+        self.max_depth_m = min(max_depth_m, shortest - self.step_m)
         self.grid = np.round(np.arange(0.0, self.max_depth_m + 1e-9, self.step_m), 6)
-        self._healthy = self._frequencies((0.0, 0.0, 0.0))
+        self._healthy = self._frequencies((0.0,) * len(self.supports))
 
     @lru_cache(maxsize=4096)  # noqa: B019 - one model per process, lives as long as it
-    def _frequencies(self, depths: tuple[float, float, float]) -> dict[str, float]:
-        """M1–M6 of one scour state (lowest 12 modes, labelled by kinetic-energy share)."""
-        return labelled_frequencies(assemble(self.config, ScourState(*depths)))
+    def _frequencies(self, depths: tuple[float, ...]) -> dict[str, float]:
+        """The named modes of one scour state (``named_frequencies``)."""
+        if layout_of(self.config).is_paper:  # the paper's state type, as it always was
+            return named_frequencies(assemble(self.config, ScourState(*depths)))
+        return named_frequencies(assemble(self.config, dict(zip(self.supports, depths, strict=True))))
 
-    def shifts(self, depths: tuple[float, float, float]) -> dict[str, float]:
-        f = self._frequencies(tuple(round(float(d), 3) for d in depths))  # type: ignore[arg-type]
+    def shifts(self, depths: tuple[float, ...]) -> dict[str, float]:
+        f = self._frequencies(tuple(round(float(d), 3) for d in depths))
         return {m: 100.0 * (f[m] / self._healthy[m] - 1.0) for m in self._healthy}
 
     def curve(self, support: str, mode: str) -> tuple[np.ndarray, np.ndarray]:
         """Shift of ``mode`` (%) against depth at ``support`` alone, on the grid."""
-        i = SUPPORTS.index(support)
+        i = self.supports.index(support)
         out = []
         for d in self.grid:
-            depths = [0.0, 0.0, 0.0]
+            depths = [0.0] * len(self.supports)
             depths[i] = float(d)
-            out.append(self.shifts(tuple(depths)))  # type: ignore[arg-type]
+            out.append(self.shifts(tuple(depths)))
         return self.grid, np.array([o[mode] for o in out])
 
     def depth_from(self, support: str, mode: str, shift_percent: float) -> float:
@@ -172,7 +178,7 @@ MIN_START_M = 0.25
 
 def _start(model: ShiftModel, support: str, obs: dict[str, Observation]) -> float:
     """A support's starting depth: where its local mode's (else M1's) shift alone would put it."""
-    for mode in (LOCAL_MODE[support], "M1"):
+    for mode in (model.local_mode[support], "M1"):
         if mode in obs:
             return max(MIN_START_M, model.depth_from(support, mode, obs[mode].shift_percent))
     return 1.0
@@ -185,11 +191,12 @@ def _invert_one(
     over continuous depths; sets are ranked by fit χ² + penalty. Every set is refined, not only the
     best few by starting χ²: the claim is weighed against its best rival (``Inversion.log10_odds``),
     and an unrefined rival's starting χ² (far from its continuous optimum) would flatter the claim."""
-    start = {s: _start(model, s, obs) for s in SUPPORTS}
-    sets = [c for c in product((False, True), repeat=len(SUPPORTS)) if any(c)]
+    supports = model.supports
+    start = {s: _start(model, s, obs) for s in supports}
+    sets = [c for c in product((False, True), repeat=len(supports)) if any(c)]
     refined = []
     for chosen in sets:
-        combo = tuple(start[s] if on else 0.0 for s, on in zip(SUPPORTS, chosen, strict=True))
+        combo = tuple(start[s] if on else 0.0 for s, on in zip(supports, chosen, strict=True))
         depths, sigma, residual_z = _refine(model, combo, obs, model_error)
         fit = float(sum(z * z for z in residual_z.values()))
         refined.append((fit + penalty * sum(chosen), fit, combo, depths, sigma, residual_z))
@@ -197,11 +204,11 @@ def _invert_one(
     score, fit, combo, depths, sigma, residual_z = refined[0]
     other = min((r[0] for r in refined[1:]), default=math.inf)
     confidence = 1.0 / (1.0 + math.exp(-min(0.5 * (other - score), 700.0)))
-    set_scores = {tuple(s for s, d in zip(SUPPORTS, r[2], strict=True) if d > 0): r[0] for r in refined}
+    set_scores = {tuple(s for s, d in zip(supports, r[2], strict=True) if d > 0): r[0] for r in refined}
     return Inversion(
-        depths_m=dict(zip(SUPPORTS, depths, strict=True)),
-        sigma_m=dict(zip(SUPPORTS, sigma, strict=True)),
-        grid_depths_m=dict(zip(SUPPORTS, combo, strict=True)),
+        depths_m=dict(zip(supports, depths, strict=True)),
+        sigma_m=dict(zip(supports, sigma, strict=True)),
+        grid_depths_m=dict(zip(supports, combo, strict=True)),
         chi2=score,
         chi2_fit=fit,
         residual_z=residual_z,
@@ -225,10 +232,10 @@ def _refine(
     scoured = [i for i, d in enumerate(best) if d > 0]
     modes = list(obs)
     depths = [float(d) for d in best]
-    sigma = [0.0, 0.0, 0.0]
+    sigma = [0.0] * len(best)
 
     def residuals(at: list[float]) -> tuple[np.ndarray, np.ndarray, dict[str, float]]:
-        pred = model.shifts(tuple(at))  # type: ignore[arg-type]
+        pred = model.shifts(tuple(at))
         r = np.array([obs[m].shift_percent - pred[m] for m in modes])
         w = np.array([1.0 / (obs[m].sigma_percent ** 2 + (model_error * pred[m]) ** 2) for m in modes])
         return r, w, pred
@@ -241,7 +248,7 @@ def _refine(
             up = list(depths)
             h = FD_STEP_M if depths[i] + FD_STEP_M <= model.max_depth_m else -FD_STEP_M
             up[i] = depths[i] + h
-            p = model.shifts(tuple(up))  # type: ignore[arg-type]
+            p = model.shifts(tuple(up))
             J[:, c] = [(p[m] - pred0[m]) / h for m in modes]
         A = J.T @ (w[:, None] * J)
         try:
@@ -263,7 +270,7 @@ def _refine(
     if cov is None:
         return (
             depths,
-            [math.nan if i in scoured else 0.0 for i in range(3)],
+            [math.nan if i in scoured else 0.0 for i in range(len(best))],
             dict(zip(modes, map(float, r * np.sqrt(w)), strict=True)),
         )
     for c, i in enumerate(scoured):

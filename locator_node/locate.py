@@ -14,6 +14,7 @@ is one-sided. The local modes then say where.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -21,52 +22,16 @@ import scipy.stats
 from numpy.typing import NDArray
 
 from bridge_model.config import SOIL_PROFILES
-from bridge_model.names import SUPPORT_TITLES, SUPPORTS
 from locator_node.baseline import Baseline, Score, threshold
+from locator_node.bridge_plan import DECISION_MODES, LOCAL_MODE, BridgePlan, paper_plan
+from locator_node.bridge_plan import PLAN as PLAN  # re-exported: the paper's plan, where it always was
+from locator_node.bridge_plan import TrackedMode as TrackedMode
 from locator_node.compensate import Compensation, Conditions
-from locator_node.depth import LOCAL_MODE, Inversion, Observation, ShiftModel, invert
+from locator_node.depth import Inversion, Observation, ShiftModel, invert
 from locator_node.identify import ModalEstimate, fft_peak, free_decay_mode
 from locator_node.update import ModelUpdate, fit_factors
 from msgs_schema.records import location_of, odds_text, set_title
 
-
-@dataclass(frozen=True)
-class TrackedMode:
-    mode: str
-    sensor: str
-    support: str | None
-    """The support whose scour this mode reveals (None: global)."""
-    window_s: float
-    """How much free vibration to fit: M1 rings for the whole window, local modes die within ~1 s."""
-    band: tuple[float, float]
-    """Search band as factors of the reference frequency (scour only lowers frequencies)."""
-    exclude: tuple[str, ...] = ()
-    """Modes whose reference ± 3 % is left out of the band (a strong global neighbour)."""
-    fs_hz: float = 250.0
-    """Rate the window is decimated to before the pencil."""
-    orders: tuple[int, ...] = (24, 30, 36)
-    """Model orders of the stabilisation rule."""
-
-
-_M1 = dict(window_s=16.0, band=(0.45, 1.1), fs_hz=20.0, orders=(12, 16, 20))
-_DECK = dict(window_s=4.0, band=(0.85, 1.1), fs_hz=50.0, orders=(24, 30, 36))
-_LOCAL = dict(window_s=1.5, fs_hz=250.0, orders=(24, 30, 36))
-PLAN: tuple[TrackedMode, ...] = (
-    TrackedMode("M1", "S2", None, **_M1),  # type: ignore[arg-type]
-    TrackedMode("M1", "S1", None, **_M1),  # type: ignore[arg-type]
-    TrackedMode("M1", "S3", None, **_M1),  # type: ignore[arg-type]
-    TrackedMode("M1", "S4", None, **_M1),  # type: ignore[arg-type]
-    # Deck bending, for model updating only (the deck's E): M2 alone in its band at the pier
-    # foot, M3 at the LHS abutment next to a stronger M2, told apart by what S4 found.
-    TrackedMode("M2", "S4", None, **_DECK),  # type: ignore[arg-type]
-    TrackedMode("M3", "S1", None, exclude=("M2",), **_DECK),  # type: ignore[arg-type]
-    TrackedMode("M4", "S1", "lhs", band=(0.45, 1.02), exclude=("M2", "M3"), **_LOCAL),  # type: ignore[arg-type]
-    TrackedMode("M5", "S3", "rhs", band=(0.45, 1.02), exclude=("M2", "M3"), **_LOCAL),  # type: ignore[arg-type]
-    TrackedMode("M6", "S4", "pier", band=(0.55, 1.02), **_LOCAL),  # type: ignore[arg-type]
-)
-"""Bands reach what 5 m of scour does on a soft bridge with re-based soil (soil ×0.8: M1 −43 %,
-M4/M5 −44 %, M6 −30 %); the deck modes M2 and M3, strong at the abutment sensors, are excluded
-where the window found them (or where the baseline put them)."""
 LEARNING_BAND = (0.7, 1.3)
 """While the baseline is learnt, every mode is searched this widely around the design model
 (soil uncertain by tens of percent moves the local modes by ≈ 5 %); afterwards each band sits on
@@ -77,10 +42,8 @@ COINCIDENT = 0.01
 BASELINE_SCREEN = (0.95, 1.05)
 """When learning ends, a healthy window more than 5 % from its mode's baseline median is dropped:
 healthy windows scatter by tenths of a percent, a misread pole by a neighbour's distance."""
-DECISION_MODES = ("M1", "M4", "M5", "M6")
 SUPPORT_OF = {mode: support for support, mode in LOCAL_MODE.items()}
-"""The support each local mode reveals."""
-"""One observation per mode enters the alarm and the inversion (M1: the sharpest sensor's)."""
+"""The support each local mode of the paper's bridge reveals."""
 
 
 @dataclass(frozen=True)
@@ -141,7 +104,10 @@ class LocatorConfig:
             raise ValueError(f"false_alarm_rate = {self.false_alarm_rate}: must be in [1e-12, 0.5)")
         if self.persist < 1:
             raise ValueError(f"persist = {self.persist}: must be ≥ 1")
-        if not self.alarm_modes or set(self.alarm_modes) - set(DECISION_MODES):
+        # A paper label (M…) must be one of its decision modes; another bridge's local modes are
+        # named by its supports, and the Locator checks those against its plan.
+        labels = [m for m in self.alarm_modes if re.fullmatch(r"M\d+", m)]
+        if not self.alarm_modes or set(labels) - set(DECISION_MODES):
             raise ValueError(f"alarm_modes = {self.alarm_modes}: choose among {', '.join(DECISION_MODES)}")
         if self.method not in ("pencil", "fft"):
             raise ValueError(f"method = {self.method!r}: choose pencil or fft")
@@ -208,19 +174,26 @@ class Locator:
         reference_hz: dict[str, float],
         config: LocatorConfig | None = None,
         baseline: Baseline | None = None,
-        plan: tuple[TrackedMode, ...] = PLAN,
+        plan: tuple[TrackedMode, ...] | None = None,
         shift_model: ShiftModel | None = None,
         learnt_hz: dict[str, float] | None = None,
         compensation: Compensation | None = None,
+        bridge: BridgePlan | None = None,
     ) -> None:
-        missing = {m.mode for m in plan} - set(reference_hz)
-        if missing or "M3" not in reference_hz:
-            raise ValueError(
-                f"reference frequencies missing for {sorted(missing | {'M3'} - set(reference_hz))}"
-            )
+        self.bridge = bridge or paper_plan()
+        """The bridge watched: its supports, local modes and design model (default: the paper's)."""
+        plan = self.bridge.tracked if plan is None else plan
+        missing = {m.mode for m in plan} | {e for m in plan for e in m.exclude}
+        missing -= set(reference_hz)
+        if missing:
+            raise ValueError(f"reference frequencies missing for {sorted(missing)}")
+        self.config = config or LocatorConfig()
+        unknown = set(self.config.alarm_modes) - set(self.bridge.decision_modes)
+        if unknown:
+            among = ", ".join(self.bridge.decision_modes)
+            raise ValueError(f"alarm_modes = {self.config.alarm_modes}: choose among {among}")
         self.reference_hz = dict(reference_hz)
         """The design model's frequencies: where the learning bands are centred."""
-        self.config = config or LocatorConfig()
         self.compensation = compensation
         """Frequencies learnt against the thermometers (None: the plain baseline's mean and scatter)."""
         self.baseline = baseline or Baseline()
@@ -258,12 +231,12 @@ class Locator:
         self.learnt_hz = learnt
         if self.compensation is not None and not self.compensation.fitted:
             keys = []
-            for mode in DECISION_MODES:
+            for mode in self.bridge.decision_modes:
                 keys += [Baseline.key(m.sensor, m.mode) for m in self.plan if m.mode == mode]
             self.compensation.fit(tuple(dict.fromkeys(keys)))
         if self.config.update_model and self.update is None and self._given_model is None:
             try:
-                self.update = fit_factors(measured)
+                self.update = fit_factors(measured, design=self.bridge.config)
             except (ValueError, np.linalg.LinAlgError):
                 self.update = None
             if self.update is not None:
@@ -276,10 +249,13 @@ class Locator:
         """The models the inversion compares: the updated model under each soil-profile
         convention (healthy data cannot choose one), or the design model without an update."""
         if self._shift_models is None:
+            design = self.bridge.config
             if self.update is None or not self.config.update_model:
-                self._shift_models = [ShiftModel()]
+                self._shift_models = [ShiftModel(design)]
             else:
-                self._shift_models = [ShiftModel(self.update.bridge(soil_profile=p)) for p in SOIL_PROFILES]
+                self._shift_models = [
+                    ShiftModel(self.update.bridge(design, soil_profile=p)) for p in SOIL_PROFILES
+                ]
         return self._shift_models
 
     @property
@@ -294,7 +270,8 @@ class Locator:
         identified (an excluded neighbour is taken there while learning)."""
         if self.learnt_hz is None:
             f0 = self.reference_hz[m.mode]
-            band = (LEARNING_BAND[0] * f0, LEARNING_BAND[1] * f0)
+            wide = m.learning_band or LEARNING_BAND
+            band = (wide[0] * f0, wide[1] * f0)
             centre = {e: (found or {}).get(e, self.reference_hz[e]) for e in m.exclude}
         else:
             f0 = self.learnt_hz[m.mode]
@@ -333,8 +310,8 @@ class Locator:
         if self.learning():
             return
         for model in self.shift_models:
-            for support in SUPPORTS:
-                for mode in ("M1", "M4", "M5", "M6"):
+            for support in self.bridge.supports:
+                for mode in self.bridge.decision_modes:
                     model.curve(support, mode)
 
     def learning(self) -> bool:
@@ -364,7 +341,7 @@ class Locator:
     def _coincident(self, obs: dict[str, tuple[str, Score]]) -> tuple[str, str] | None:
         """Two local modes at one frequency this window (within 1 %): (the one that moved less to
         get there, the one that moved more), or None if no two coincide."""
-        local = [m for m in obs if m in SUPPORT_OF]
+        local = [m for m in obs if m in self.bridge.support_of]
         for i, a in enumerate(local):
             for b in local[i + 1 :]:
                 if self._same_pole(obs, a, b):
@@ -444,9 +421,10 @@ class Locator:
                 self._learnt()
             return WindowResult(estimates, True, sensors_used=used)
         # One observation per decision mode: the sensor with the smallest σ of its shift.
+        decision = self.bridge.decision_modes
         obs: dict[str, tuple[str, Score]] = {}
         for (mode, sensor), sc in scores.items():
-            if mode in DECISION_MODES and (mode not in obs or sc.sigma_percent < obs[mode][1].sigma_percent):
+            if mode in decision and (mode not in obs or sc.sigma_percent < obs[mode][1].sigma_percent):
                 obs[mode] = (sensor, sc)
         # The alarm watches the alarm modes (M1, from whichever sensor sees it sharpest), each
         # against its own threshold: its t distribution has the dof of its own baseline. It never
@@ -459,8 +437,8 @@ class Locator:
             False,
             sensors_used=used,
             threshold_z=max(z_star.values(), default=math.nan),
-            shifts_percent={m: obs[m][1].shift_percent for m in DECISION_MODES if m in obs},
-            z_scores={m: obs[m][1].z for m in DECISION_MODES if m in obs},
+            shifts_percent={m: obs[m][1].shift_percent for m in decision if m in obs},
+            z_scores={m: obs[m][1].z for m in decision if m in obs},
         )
         if not watched:
             result.undecided = f"no {'/'.join(self.config.alarm_modes)} identified at any sensor: not decided"
@@ -526,7 +504,7 @@ class Locator:
                 suspect is None
                 or retry is None
                 or retry.chi2_fit > self.consistency_limit(retry_dof)
-                or SUPPORT_OF[suspect] in retry.supports
+                or self.bridge.support_of[suspect] in retry.supports
             ):
                 result.undecided = (
                     f"alarm not raised: no scour state explains the shifts (fit χ² {inv.chi2_fit:.1f}"
@@ -551,17 +529,18 @@ class Locator:
         local mode was not seen, or a runner-up too close to the best set."""
         m1 = f"M1 {result.shifts_percent['M1']:+.2f} %" if "M1" in result.shifts_percent else "M1"
         result.runner_up, result.log10_odds = list(inv.runner_up), inv.log10_odds
-        blind = [s for s in SUPPORTS if LOCAL_MODE[s] not in observed]
+        local, titles = self.bridge.local_mode, self.bridge.titles
+        blind = [s for s in self.bridge.supports if local[s] not in observed]
         if len(blind) > 1 and set(inv.supports) & set(blind):
             # A support whose own local mode was not seen is named only by elimination (every
             # other support seen): M1 alone cannot tell 3 m at an abutment from 1 m at the pier.
             unseen = ", ".join(
-                f"{LOCAL_MODE[s]} {'set aside' if LOCAL_MODE[s] in obs else 'not identified'}" for s in blind
+                f"{local[s]} {'set aside' if local[s] in obs else 'not identified'}" for s in blind
             )
             result.candidates = [[s] for s in blind]
             result.undetermined = (
                 f"scour alarm ({m1}) but location undetermined: {unseen}, so"
-                f" {' or '.join(SUPPORT_TITLES[s] for s in blind)} cannot be told apart"
+                f" {' or '.join(titles[s] for s in blind)} cannot be told apart"
             )
             return
         if inv.log10_odds < self.config.location_log10_odds:
@@ -571,8 +550,8 @@ class Locator:
             # nearly as well).
             result.candidates = [inv.supports, list(inv.runner_up)]
             result.undetermined = (
-                f"scour alarm ({m1}) but location undetermined between {set_title(inv.supports)} and"
-                f" {set_title(inv.runner_up)}: odds {odds_text(inv.log10_odds)} to 1, fewer than"
+                f"scour alarm ({m1}) but location undetermined between {set_title(inv.supports, titles)} and"
+                f" {set_title(inv.runner_up, titles)}: odds {odds_text(inv.log10_odds)} to 1, fewer than"
                 f" {odds_text(self.config.location_log10_odds)} to 1"
             )
             return

@@ -186,7 +186,6 @@ class StreamWindows:
         return {m: self.used[m] / hours for m in self.lengths}
 
 
-LOCAL_MODES = ("M4", "M5", "M6")
 LOCAL_FRESH_S = 120.0
 """How old a local window's estimate may be to stand in for one its M1 window missed, s: a stream
 brings a local window every half minute or so, and scour moves in hours, not minutes."""
@@ -207,7 +206,7 @@ def fill_from_recent(
     out: list[ModalEstimate | None] = []
     filled: list[str] = []
     for m, est in zip(plan, found, strict=True):
-        if m.mode in LOCAL_MODES and (est is None or not est.valid):
+        if m.support is not None and (est is None or not est.valid):  # a local mode
             got = recent.get((m.mode, m.sensor))
             if got is not None and 0.0 <= t_s - got[0] <= fresh_s:
                 out.append(got[1])
@@ -226,7 +225,7 @@ def remember_and_fill(
     """An M1 window starting at ``t_s``: its valid local estimates kept in ``recent`` (each ends
     its own mode's window length in), then ``fill_from_recent``."""
     for m, est in zip(plan, found, strict=True):
-        if m.mode in LOCAL_MODES and est is not None and est.valid:
+        if m.support is not None and est is not None and est.valid:
             recent[(m.mode, m.sensor)] = (t_s + m.window_s, est)
     return fill_from_recent(plan, found, recent, t_s)
 

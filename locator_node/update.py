@@ -20,7 +20,7 @@ import numpy as np
 
 from bridge_model.config import BridgeConfig, Factors
 from bridge_model.fem.bridge import assemble
-from bridge_model.fem.modes import labelled_frequencies
+from bridge_model.fem.support_modes import named_frequencies
 
 FITTED: tuple[str, ...] = ("soil_stiffness_factor", "deck_E_factor", "substructure_E_factor", "mass_factor")
 PRIOR_SIGMA: dict[str, float] = {
@@ -43,8 +43,9 @@ pretend the model is that exact."""
 
 
 def model_frequencies(config: BridgeConfig) -> dict[str, float]:
-    """M1–M6 of a healthy bridge (labelled by kinetic-energy share), Hz."""
-    return labelled_frequencies(assemble(config))
+    """The named modes of a healthy bridge (M1–M6 on the paper's, labelled by kinetic-energy
+    share; M1 and the local modes on any other), Hz."""
+    return named_frequencies(assemble(config), with_deck=True)
 
 
 @dataclass(frozen=True)
@@ -94,7 +95,8 @@ def fit_factors(
     """
     design = design or BridgeConfig()
     names = list(FITTED)
-    modes = [m for m, (f, _) in measured.items() if math.isfinite(f) and f > 0]
+    named = model_frequencies(design)
+    modes = [m for m, (f, _) in measured.items() if math.isfinite(f) and f > 0 and m in named]
     if len(modes) < 2:
         raise ValueError(f"model updating needs at least two measured modes, got {modes}")
     f_meas = np.array([measured[m][0] for m in modes])

@@ -46,9 +46,10 @@ def set_name(supports: list[str] | tuple[str, ...]) -> str:
     return "+".join(supports)
 
 
-def set_title(supports: list[str] | tuple[str, ...]) -> str:
-    """A support set as a person reads it: "LHS abutment + pier"."""
-    return " + ".join(SUPPORT_TITLES.get(s, s) for s in supports) or "no support"
+def set_title(supports: list[str] | tuple[str, ...], titles: dict[str, str] | None = None) -> str:
+    """A support set as a person reads it: "LHS abutment + pier" (``titles``: another bridge's)."""
+    names = SUPPORT_TITLES if titles is None else titles
+    return " + ".join(names.get(s, s) for s in supports) or "no support"
 
 
 def odds_text(log10_odds: float) -> str:

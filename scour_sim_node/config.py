@@ -23,6 +23,7 @@ from bridge_model.config import (
     ConfigError,
     ScourState,
     SensorSpec,
+    SupportDepths,
     int_field,
     number_field,
     positive,
@@ -151,7 +152,8 @@ class PassSpec:
     speed_kmh: float = 30.0
     road_class: str = "A"
     seed: int = 0
-    scour: ScourState = field(default_factory=ScourState)
+    scour: ScourState | SupportDepths = field(default_factory=ScourState)
+    """The paper's ``ScourState``, or ``SupportDepths`` (support → depth, m) on any bridge."""
     mass_factor: float = 1.0
     """Every truck mass and inertia times this (truck loading)."""
     day: float | None = None

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from bridge_model.config import BridgeConfig
+from bridge_model.config import BridgeConfig, depth_of
 from msgs_schema import contract, params
 from scour_ros.flow import FlowGate, read_report
 from scour_ros.node_base import ScourNode
@@ -151,10 +151,10 @@ class ScourSimNode(ScourNode):
         truth.header.stamp = seconds_to_stamp(t_offset)
         truth.pass_id = pass_id
         truth.speed_kmh, truth.road_class, truth.seed = spec.speed_kmh, spec.road_class, spec.seed
+        # The message's three fields are the paper's supports (any other bridge's: 0, its own
+        # supports are in the scenario).
         truth.scour_lhs_m, truth.scour_pier_m, truth.scour_rhs_m = (
-            spec.scour.lhs,
-            spec.scour.pier,
-            spec.scour.rhs,
+            depth_of(spec.scour, s) for s in ("lhs", "pier", "rhs")
         )
         truth.front_enters_s = p.times["front_enters_s"]
         truth.rear_leaves_s = p.departure_time

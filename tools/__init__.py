@@ -1,1 +1,1 @@
-"""Developer tools (not part of the product): README generation from artefacts."""
+"""Developer tools (not part of the product): README generation from artefacts, bridge trials."""

@@ -213,6 +213,39 @@ def design_block() -> str:
     return "\n".join(out).rstrip()
 
 
+TRIALS = README.parent / "docs" / "bridges"
+
+
+def trial_block() -> str:
+    """The any-bridge locator's committed trials (docs/bridges/*_trial.json, ``make bridge-trial``)."""
+    import json
+
+    files = sorted(TRIALS.glob("*_trial.json"))
+    if not files:
+        return "(no committed trials: run make bridge-trial)"
+    out = []
+    for path in files:
+        d = json.loads(path.read_text())
+        out += [
+            f"`{d['bridge_file']}` ({d['bridge']}), {d['noise_density_ug_per_sqrt_hz']:g} µg/√Hz, "
+            f"{d['baseline_passes']} healthy passes learnt, {d['passes_per_case']} passes per case; made at "
+            f"{d['commit']} on seed {d['seed']}:",
+            "",
+            "| scour | windows | alarmed | located at the scoured support | named an unscoured support "
+            "| location undetermined | depth RMSE, m |",
+            "|---|---|---|---|---|---|---|",
+        ]
+        for c in d["cases"]:
+            scour = " + ".join(f"{k} {v:g} m" for k, v in c["scour"].items()) or "none"
+            rmse = "–" if c["depth_rmse_m"] is None else f"{c['depth_rmse_m']:.2f}"
+            out.append(
+                f"| {scour} | {c['windows']} | {c['alarmed']} | {c['located']} | {c['wrong_support']} "
+                f"| {c['undetermined']} | {rmse} |"
+            )
+        out.append("")
+    return "\n".join(out).rstrip()
+
+
 TABLES = {
     "topics": topic_table,
     "parameters": param_table,
@@ -221,6 +254,7 @@ TABLES = {
     "bench": bench_block,
     "layout": layout_block,
     "design": design_block,
+    "trial": trial_block,
 }
 
 
@@ -230,6 +264,7 @@ PAGES = {
     DOCS / "science.md": ("study",),
     DOCS / "graph.md": ("sensors",),
     DOCS / "ros.md": ("topics", "parameters"),
+    DOCS / "bridges.md": ("trial",),
 }
 """Which generated blocks each page holds (each block lives on one page)."""
 

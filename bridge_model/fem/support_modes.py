@@ -16,7 +16,14 @@ import numpy as np
 
 from bridge_model.config import BridgeConfig, Depths, ScourState, depth_of, pile_lengths
 from bridge_model.fem.bridge import BridgeModel, assemble, layout_of
-from bridge_model.fem.modes import Modes, label_modes, solve_modes
+from bridge_model.fem.modes import (
+    DECK_CATEGORIES,
+    Modes,
+    label_modes,
+    labelled_frequencies,
+    lowest_modes,
+    solve_modes,
+)
 
 N_REPORTED = 12
 """How many of the lowest eigenfrequencies a report lists."""
@@ -45,6 +52,37 @@ def named_modes(modes: Modes, config: BridgeConfig) -> dict[str, int]:
     if not sway:
         raise ValueError("M1: no deck-sway mode among the lowest modes; solve for more modes")
     return {"M1": sway[0], **local_modes(modes, config)}
+
+
+def deck_modes(modes: Modes) -> dict[str, int]:
+    """D1, D2, …: the deck's own modes other than M1 (most kinetic energy in the deck), in
+    frequency order. Traffic excites them far more than any column's local mode, so a local mode's
+    band must leave out those near it (the paper's M2 and M3 beside M4 and M5)."""
+    decks = [k for k in range(len(modes.frequencies_hz)) if modes.dominant(k) in DECK_CATEGORIES]
+    sway = next((k for k in decks if modes.dominant(k) == "deck_horizontal"), None)
+    return {f"D{i + 1}": k for i, k in enumerate(k for k in decks if k != sway)}
+
+
+def named_frequencies(model: BridgeModel, with_deck: bool = False) -> dict[str, float]:
+    """The named modes of one assembled state, Hz: M1–M6 on the paper's bridge
+    (``labelled_frequencies``, the same numbers), M1 and each support's local mode on any other
+    (``with_deck``: and its deck modes D1, D2, … among those solved), from the lowest 12 modes by
+    sparse Lanczos, or 24, 48 when a named one lies above them: what the locator's repeated solves
+    (shift maps, model updating) use."""
+    config = model.config
+    if layout_of(config).is_paper:
+        return labelled_frequencies(model)
+    for n in (12, 24, 48):
+        modes = lowest_modes(model, min(n, model.dof_active - 1))
+        try:
+            named = named_modes(modes, config)
+            if with_deck:
+                named = {**named, **deck_modes(modes)}
+            return {m: float(modes.frequencies_hz[k]) for m, k in named.items()}
+        except ValueError:
+            if n == 48:
+                raise
+    raise AssertionError("unreachable")
 
 
 def solve_named(config: BridgeConfig, scour: Depths) -> tuple[Modes, dict[str, int], dict[str, int]]:
