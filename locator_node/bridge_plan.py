@@ -107,11 +107,18 @@ class BridgePlan:
         return dict(self.design_hz) or named_frequencies(assemble(self.config))
 
 
+def local_mode_names(config: BridgeConfig) -> dict[str, str]:
+    """Support → the name of its local mode: M4, M6, M5 on the paper's bridge (paper §4.3), the
+    support's own name on any other (as ``scourwatch modes`` names them)."""
+    layout = layout_of(config)
+    return dict(LOCAL_MODE) if layout.is_paper else {s: s for s in layout.names}
+
+
 def paper_plan(config: BridgeConfig | None = None) -> BridgePlan:
     """The paper's bridge (``config``: its factors or scenario overrides) and its tuned plan."""
     config = config or BridgeConfig()
     assert tuple(SUPPORTS) == layout_of(config).names
-    return BridgePlan(config, PLAN, dict(LOCAL_MODE), DECISION_MODES, dict(SUPPORT_TITLES))
+    return BridgePlan(config, PLAN, local_mode_names(config), DECISION_MODES, dict(SUPPORT_TITLES))
 
 
 DECK_LEARNING_BAND = (0.9, 1.1)
@@ -187,4 +194,4 @@ def plan_for(config: BridgeConfig) -> BridgePlan:
         )
     titles = {s.name: s.title for s in layout.supports}
     design = {m: f[m] for m in ("M1", *decks, *layout.names)}
-    return BridgePlan(config, tuple(tracked), {s: s for s in local}, ("M1", *layout.names), titles, design)
+    return BridgePlan(config, tuple(tracked), local_mode_names(config), ("M1", *layout.names), titles, design)

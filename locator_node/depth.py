@@ -21,7 +21,7 @@ import numpy as np
 from bridge_model.config import BridgeConfig, ScourState
 from bridge_model.fem.bridge import assemble, layout_of
 from bridge_model.fem.support_modes import named_frequencies
-from locator_node.bridge_plan import LOCAL_MODE
+from locator_node.bridge_plan import local_mode_names
 
 
 @dataclass(frozen=True)
@@ -93,7 +93,7 @@ class ShiftModel:
         self.config = config or BridgeConfig()
         layout = layout_of(self.config)
         self.supports: tuple[str, ...] = layout.names
-        self.local_mode = dict(LOCAL_MODE) if layout.is_paper else {s: s for s in self.supports}
+        self.local_mode = local_mode_names(self.config)
         """Support → its local mode's name."""
         self.step_m = self.config.mesh.element_m
         shortest = min(s.pile_length_m for s in layout.supports)

@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 
 from bridge_model.config import SOIL_PROFILES
 from locator_node.baseline import Baseline, Score, threshold
-from locator_node.bridge_plan import DECISION_MODES, LOCAL_MODE, BridgePlan, paper_plan
+from locator_node.bridge_plan import DECISION_MODES, BridgePlan, paper_plan
 from locator_node.bridge_plan import PLAN as PLAN  # re-exported: the paper's plan, where it always was
 from locator_node.bridge_plan import TrackedMode as TrackedMode
 from locator_node.compensate import Compensation, Conditions
@@ -42,8 +42,6 @@ COINCIDENT = 0.01
 BASELINE_SCREEN = (0.95, 1.05)
 """When learning ends, a healthy window more than 5 % from its mode's baseline median is dropped:
 healthy windows scatter by tenths of a percent, a misread pole by a neighbour's distance."""
-SUPPORT_OF = {mode: support for support, mode in LOCAL_MODE.items()}
-"""The support each local mode of the paper's bridge reveals."""
 
 
 @dataclass(frozen=True)

@@ -26,7 +26,8 @@ def _rebased_depths_of_5m() -> dict[str, float]:
     import dataclasses
 
     from bridge_model.config import BridgeConfig
-    from locator_node.depth import LOCAL_MODE, ShiftModel
+    from locator_node.bridge_plan import LOCAL_MODE
+    from locator_node.depth import ShiftModel
 
     c = BridgeConfig()
     original = ShiftModel(c)
