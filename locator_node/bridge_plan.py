@@ -87,6 +87,13 @@ class BridgePlan:
     """Support → how an alert names it."""
     design_hz: dict[str, float] = field(default_factory=dict)
     """The design model's frequencies of every tracked mode (empty: the named modes')."""
+    rise_is_misread: bool = False
+    """A local mode risen beyond the alarm threshold is set aside, its support unseen (any other
+    bridge; not on the paper's, whose committed study was made without the rule)."""
+    shapes: dict[str, dict[str, float]] = field(default_factory=dict)
+    """Local mode → sensor → |φ| there (the design model's horizontal shape at each sensor):
+    which support's mode a pole is, read from all the sensors at once (``Locator``'s shape check;
+    empty on the paper's bridge, whose sensors were placed so that each reads its own)."""
 
     @property
     def supports(self) -> tuple[str, ...]:
@@ -194,4 +201,8 @@ def plan_for(config: BridgeConfig) -> BridgePlan:
         )
     titles = {s.name: s.title for s in layout.supports}
     design = {m: f[m] for m in ("M1", *decks, *layout.names)}
-    return BridgePlan(config, tuple(tracked), local_mode_names(config), ("M1", *layout.names), titles, design)
+    shapes = {m: {s.name: float(a) for s, a in zip(sensors, amplitude[m], strict=True)} for m in layout.names}
+    return BridgePlan(
+        config, tuple(tracked), local_mode_names(config), ("M1", *layout.names), titles, design,
+        rise_is_misread=True, shapes=shapes,
+    )  # fmt: skip

@@ -28,7 +28,7 @@ from locator_node.bridge_plan import PLAN as PLAN  # re-exported: the paper's pl
 from locator_node.bridge_plan import TrackedMode as TrackedMode
 from locator_node.compensate import Compensation, Conditions
 from locator_node.depth import Inversion, Observation, ShiftModel, invert
-from locator_node.identify import ModalEstimate, fft_peak, free_decay_mode
+from locator_node.identify import ModalEstimate, amplitude_at, fft_peak, free_decay_mode
 from locator_node.update import ModelUpdate, fit_factors
 from msgs_schema.records import location_of, odds_text, set_title
 
@@ -39,6 +39,19 @@ the frequency the baseline measured. Modes are told apart by the sensor that car
 the energy rule of ``free_decay_mode``; an excluded neighbour is taken where this window found it."""
 COINCIDENT = 0.01
 """Two local modes within 1 % of each other in one window are one pole."""
+SHAPE_RIVALS = 0.05
+"""Local modes within 5 % of a pole's frequency are its rivals in the shape check."""
+SHAPE_MARGIN = 0.1
+"""A pole is given to a rival whose shape fits its amplitudes better than its own by this much MAC
+(the three-span's most alike pair, pier 2 and the east abutment, have MAC 0.75 at the sensors)."""
+
+
+def _mac(a: NDArray[np.float64], b: NDArray[np.float64]) -> float:
+    """Modal assurance criterion of two amplitude vectors (0 when either is zero)."""
+    den = float(a @ a) * float(b @ b)
+    return float(a @ b) ** 2 / den if den > 0 else 0.0
+
+
 BASELINE_SCREEN = (0.95, 1.05)
 """When learning ends, a healthy window more than 5 % from its mode's baseline median is dropped:
 healthy windows scatter by tenths of a percent, a misread pole by a neighbour's distance."""
@@ -292,10 +305,36 @@ class Locator:
         found: dict[str, float] = {}
         for m in self.plan:
             est = self.identify(m, windows[m.sensor], fs, found) if m.sensor in windows else None
+            est = self._shape_checked(m, est, windows, fs)
             if est is not None and est.valid:
                 found.setdefault(m.mode, est.frequency_hz)
             out.append(est)
         return out
+
+    def _shape_checked(
+        self, m: TrackedMode, est: ModalEstimate | None, windows: dict[str, NDArray[np.float64]], fs: float
+    ) -> ModalEstimate | None:
+        """A local mode's pole, kept only if its amplitudes at all the sensors look more like its
+        own shape than like a nearby local mode's (MAC, ``SHAPE_MARGIN``): close local modes are
+        read at each other's sensors (the three-span's pier 2 at the east abutment's). Bridges
+        without shapes in their plan (the paper's) are not checked."""
+        shapes = self.bridge.shapes
+        if not shapes or m.support is None or est is None or not est.valid or m.mode not in shapes:
+            return est
+        f = est.frequency_hz
+        centre = self.learnt_hz or self.reference_hz
+        rivals = [
+            k for k in shapes if k != m.mode and k in centre and abs(centre[k] / f - 1.0) <= SHAPE_RIVALS
+        ]
+        sensors = [s for s in shapes[m.mode] if s in windows]
+        if not rivals or len(sensors) < 2:
+            return est
+        seen = np.array([amplitude_at(windows[s], fs, f, m.window_s, m.fs_hz, m.orders) for s in sensors])
+        mac = {k: _mac(seen, np.array([shapes[k][s] for s in sensors])) for k in (m.mode, *rivals)}
+        best = max(mac, key=lambda k: mac[k])
+        if best != m.mode and mac[best] - mac[m.mode] >= SHAPE_MARGIN:
+            return None  # another support's pole: this support's mode was not seen
+        return est
 
     def reset_persistence(self) -> None:
         """Forget the run of alarming windows (the study's passes are independent bridges in time)."""
@@ -483,6 +522,15 @@ class Locator:
             same, keep = pole
             result.set_aside = f"{named(same)} (the same pole as {named(keep)})"
             observed.pop(same)
+        if self.bridge.rise_is_misread:
+            # Scour only lowers a frequency: a local mode risen beyond the alarm's own threshold is
+            # another pole read for it, and its support is unseen, not shown unscoured (the
+            # three-span's pier 2 read +0.95 %, z +6, while 1 m at pier 2 was put at the unseen
+            # west abutment by elimination).
+            z_star = self.threshold_z(obs["M1"][1].dof if "M1" in obs else 1, 1)
+            for mode in [m for m in observed if m in self.bridge.support_of and obs[m][1].z > z_star]:
+                result.set_aside = ", ".join(filter(None, (result.set_aside, f"{named(mode)} (risen)")))
+                observed.pop(mode)
         inv = invert(self.shift_models, observed, self.config.model_error, penalty=penalty)
         result.fit_chi2, result.fit_dof = inv.chi2_fit, len(observed) - len(inv.supports)
         if inv.chi2_fit > self.consistency_limit(result.fit_dof):

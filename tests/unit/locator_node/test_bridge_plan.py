@@ -79,3 +79,57 @@ def test_alarm_modes_must_be_the_bridges_own():
     Locator(ref, LocatorConfig(alarm_modes=("M1", "p2")), bridge=plan)  # a support's local mode
     with pytest.raises(ValueError, match="choose among M1, west, p1, p2, east"):
         Locator(ref, LocatorConfig(alarm_modes=("M1", "p9")), bridge=plan)
+
+
+def _ringing(f_hz: float, amplitudes: dict[str, float], fs: float = 1000.0, seconds: float = 20.0) -> dict:
+    """Every sensor's free decay of one mode (2 % damping) at its own amplitude, in faint noise."""
+    import numpy as np
+
+    t = np.arange(round(seconds * fs)) / fs
+    rng = np.random.default_rng(3)
+    decay = np.exp(-0.02 * 2 * np.pi * f_hz * t) * np.sin(2 * np.pi * f_hz * t)
+    return {s: a * decay + 1e-7 * rng.standard_normal(t.size) for s, a in amplitudes.items()}
+
+
+def test_a_pole_with_another_supports_shape_is_not_taken_for_this_supports_mode():
+    """One pole near pier 2's frequency, seen at every sensor in the east abutment's shape (as the
+    three-span's sensors see each other's local modes): the east abutment's mode takes it, pier
+    2's is not identified; rung in pier 2's own shape, pier 2's mode takes it."""
+    plan = plan_for(three_span(SENSORS))
+    ref = plan.reference_hz()
+    loc = Locator(ref, LocatorConfig(), bridge=plan)
+    f = 0.5 * (ref["p2"] + ref["east"])  # inside both modes' bands
+    for owner, other in (("east", "p2"), ("p2", "east")):
+        windows = _ringing(f, {s: 1e-3 * a for s, a in plan.shapes[owner].items()})
+        found = {t.mode: e for t, e in zip(loc.plan, loc.identify_all(windows, 1000.0), strict=True)}
+        assert found[owner] is not None and found[owner].valid, owner
+        assert found[other] is None or not found[other].valid, (owner, other)
+
+
+def test_a_local_mode_that_rose_is_set_aside_and_its_support_left_unseen():
+    """Scour only lowers a frequency: a local mode read far above its baseline is another pole,
+    and its support must not be taken for unscoured (on the three-span a risen pier-2 reading had
+    1 m at pier 2 named at the west abutment, whose mode was not seen, by elimination)."""
+    from locator_node.identify import ModalEstimate
+
+    plan = plan_for(three_span(SENSORS))
+    ref = plan.reference_hz()
+    loc = Locator(ref, LocatorConfig(baseline_passes=4, update_model=False), bridge=plan)
+
+    def window(scale: dict[str, float], k: int) -> list:
+        jitter = 1.0 + 2e-4 * ((k * 7919 + 13) % 5 - 2)  # a healthy scatter of 0.02–0.04 %
+        out = []
+        for t in loc.plan:
+            if t.mode == "west":
+                out.append(None)  # the west abutment's mode not seen in this window
+                continue
+            f = ref[t.mode] * jitter * scale.get(t.mode, 1.0)
+            out.append(ModalEstimate(f, 0.02, 0.9, "pencil", 1e-4 * f))
+        return out
+
+    for k in range(4):
+        loc.decide(window({}, k))
+    assert not loc.learning()
+    result = loc.decide(window({"M1": 0.99, "p2": 1.01}, 1))  # M1 −1 %, pier 2's mode +1 %
+    assert result.alarm and "p2@" in result.set_aside and "risen" in result.set_aside
+    assert "west" not in result.supports  # not named by elimination
