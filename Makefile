@@ -70,7 +70,7 @@ design: install
 
 # The any-bridge locator on the shipped three-span in the pure cores (tools/bridge_trial.py): the
 # design's sensors written into bridges/three_span_instrumented.yaml, then healthy and scoured passes.
-TRIAL_SEED ?= 2802
+TRIAL_SEED ?= 2803
 bridge-trial: install
 	$(VENV)/bin/scourwatch design --bridge bridges/three_span.yaml --noise-density 25 --seed $(DESIGN_SEED) \
 		--write bridges/three_span_instrumented.yaml
