@@ -113,6 +113,6 @@ def add_ros_tools(sub: Any) -> None:
     p.add_argument("--as", dest="as_host", metavar="HOST", help="--secure: the host you are (default hub)")
     p.add_argument("--plan", metavar="PLAN", help="--secure: the run's LOG_DIR/tls/plan.json")
     p.add_argument(
-        "--port", type=int, metavar="N", help="--secure: your TCP port (default: below the plan's lowest)"
+        "--port", type=int, metavar="N", help="--secure: your TCP port (default: after the plan's)"
     )
     p.set_defaults(func=cmd_env)

@@ -163,26 +163,8 @@ def host_address(host_dir: Path) -> str:
 
 
 def base_port(domain_id: int) -> int:
-    """The first TCP port of a domain's block (one port per participant; domains never overlap)."""
+    """The first TCP port of a domain's plan (one port per participant; domains never overlap)."""
     return 20000 + PORTS_PER_DOMAIN * domain_id
-
-
-def rank_port(domain_id: int, rank: int) -> int:
-    """The TCP port of the participant of ``rank`` (its DDS participant id): ports fall as ranks
-    rise. Fast DDS 2.14 connects to the peers a participant lists (those ranked before it) whatever
-    the ports, and to a discovered peer only when that peer's port is above its own; with later
-    ranks on higher ports both rules applied to one pair, and two connections raced (a plain TCP
-    pair with the lister above sometimes never matched: tests/graph/test_secure.py's control).
-    Falling ports leave each pair one connection. (``--secure`` starts still fail 1 in 20 either
-    way: that stall has another cause.)"""
-    if not 0 <= rank < PORTS_PER_DOMAIN:
-        raise ValueError(f"--secure: rank {rank}: at most {PORTS_PER_DOMAIN} participants per domain")
-    return base_port(domain_id) + PORTS_PER_DOMAIN - 1 - rank
-
-
-def port_rank(domain_id: int, port: int) -> int:
-    """The rank (participant id) of the participant on ``port`` (``rank_port``'s inverse)."""
-    return base_port(domain_id) + PORTS_PER_DOMAIN - 1 - port
 
 
 def transport_plan(placement: Placement, nodes: list[str], domain_id: int) -> list[Slot]:
@@ -191,11 +173,11 @@ def transport_plan(placement: Placement, nodes: list[str], domain_id: int) -> li
     names = [MONITOR, *nodes]
     if len(names) > PORTS_PER_DOMAIN:
         raise ValueError(f"--secure: {len(names)} participants, at most {PORTS_PER_DOMAIN} per domain")
-    slots = []
-    for k, n in enumerate(names):
-        address = host_address(placement.host_dir(n))
-        slots.append(Slot(n, placement.host_of(n), address, rank_port(domain_id, k), domain_id, k))
-    return slots
+    port0 = base_port(domain_id)
+    return [
+        Slot(n, placement.host_of(n), host_address(placement.host_dir(n)), port0 + k, domain_id, k)
+        for k, n in enumerate(names)
+    ]
 
 
 def participant_env(profile: Path) -> dict[str, str]:
@@ -248,7 +230,7 @@ def write_profiles(placement: Placement, plan: list[Slot], out_dir: Path) -> dic
 def joiner_env(host_dir: Path, plan_file: Path, port: int | None = None) -> dict[str, str]:
     """What a user's own rclpy process (``echo``, a subscriber) needs to join a ``--secure`` run
     as a participant of ``host_dir``'s host: a TLS profile listing every participant of the run's
-    ``plan.json`` as a peer, on ``port`` (default: the one below the plan's lowest), and the
+    ``plan.json`` as a peer, on ``port`` (default: the one after the plan's last), and the
     network's trusted signers."""
     from scourwatch.security.tls_profile import tls_profile
 
@@ -264,12 +246,12 @@ def joiner_env(host_dir: Path, plan_file: Path, port: int | None = None) -> dict
         raise ValueError(f"--plan {plan_file}: not a run's plan.json ({exc!r})") from None
     if not (host_dir / "host.pem").exists():
         raise ValueError(f"--secure: {host_dir} is not a host directory (scourwatch keys issue)")
-    port = port if port is not None else min(s.port for s in slots) - 1
-    participant_id = port_rank(domain_id, port)
+    port = port if port is not None else max(s.port for s in slots) + 1
+    participant_id = port - base_port(domain_id)
     if not len(slots) <= participant_id < PORTS_PER_DOMAIN:
         raise ValueError(
             f"--port {port}: a joiner of domain {domain_id} takes a port in"
-            f" {rank_port(domain_id, PORTS_PER_DOMAIN - 1)}–{rank_port(domain_id, len(slots))}"
+            f" {base_port(domain_id) + len(slots)}–{base_port(domain_id) + PORTS_PER_DOMAIN - 1}"
         )
     profile = Path(plan_file).parent / f"join_{port}.xml"
     profile.write_text(

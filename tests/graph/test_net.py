@@ -14,7 +14,6 @@ from pathlib import Path
 import pytest
 
 from scourwatch.security.keys import KeyDir
-from scourwatch.security.placement import PORTS_PER_DOMAIN, rank_port
 from scourwatch.security.tls_profile import tls_profile
 from tests.support.graph import DATA, SCOURWATCH, domain, when_logged
 from tests.support.needs import require
@@ -138,12 +137,7 @@ def _start_rogues(lab: Lab, tmp_path: Path, dom: str, plan_file: Path, rogue_dir
     peers = [(s["address"], s["port"], s["participant_id"]) for s in plan]  # it knows every peer's id
     profile.write_text(
         tls_profile(
-            rogue_dir,
-            rank_port(int(dom), PORTS_PER_DOMAIN - 1),
-            peers,
-            interfaces=(lab.addr["rogue"],),
-            domain_id=int(dom),
-            participant_id=PORTS_PER_DOMAIN - 1,
+            rogue_dir, 21999, peers, interfaces=(lab.addr["rogue"],), domain_id=int(dom), participant_id=49
         )
     )
     procs = []

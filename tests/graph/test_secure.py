@@ -143,17 +143,13 @@ pytest.importorskip("scour_msgs", reason="scour_msgs is built by make install")
 
 
 def _free_ports(n: int) -> list[int]:
-    """``n`` free ports, highest first: a participant listed as a peer takes an earlier one than
-    those that list it. Fast DDS 2.14 connects to the peers it lists, and to a discovered peer
-    only when that peer's port is above its own; with the lister above, both sides connected and
-    the pair sometimes never matched (CI: the plain-TCP control received 0 of 169 samples)."""
     socks = [socket.socket() for _ in range(n)]
     for s in socks:
         s.bind(("127.0.0.1", 0))
     ports = [s.getsockname()[1] for s in socks]
     for s in socks:
         s.close()
-    return sorted(ports, reverse=True)
+    return ports
 
 
 def tls_profile_plain(port: int, peer: int | None, domain_id: int = 0, participant_id: int = 0) -> str:
