@@ -143,13 +143,19 @@ pytest.importorskip("scour_msgs", reason="scour_msgs is built by make install")
 
 
 def _free_ports(n: int) -> list[int]:
+    """``n`` free ports, lowest first: a participant listed as a peer takes an earlier, lower port
+    than those that list it, as in the graph's ``--secure`` plan (``placement.transport_plan``).
+    Fast DDS 2.14 connects to the peers a participant lists, and to a discovered peer when that
+    peer's port is above its own, so the port order decides who connects; drawn in random order,
+    the pairs ran a configuration the product never does (CI: the plain-TCP control, its order
+    not recorded, once received 0 of 169 samples)."""
     socks = [socket.socket() for _ in range(n)]
     for s in socks:
         s.bind(("127.0.0.1", 0))
     ports = [s.getsockname()[1] for s in socks]
     for s in socks:
         s.close()
-    return ports
+    return sorted(ports)
 
 
 def tls_profile_plain(port: int, peer: int | None, domain_id: int = 0, participant_id: int = 0) -> str:
