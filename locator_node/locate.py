@@ -457,12 +457,8 @@ class Locator:
             if not self.learning():
                 self._learnt()
             return WindowResult(estimates, True, sensors_used=used)
-        # One observation per decision mode: the sensor with the smallest σ of its shift.
         decision = self.bridge.decision_modes
-        obs: dict[str, tuple[str, Score]] = {}
-        for (mode, sensor), sc in scores.items():
-            if mode in decision and (mode not in obs or sc.sigma_percent < obs[mode][1].sigma_percent):
-                obs[mode] = (sensor, sc)
+        obs = self._observations(scores)
         # The alarm watches the alarm modes (M1, from whichever sensor sees it sharpest), each
         # against its own threshold: its t distribution has the dof of its own baseline. It never
         # falls back to the local modes, whose scores are heavy-tailed (a weakly excited local
@@ -499,6 +495,16 @@ class Locator:
         if self._alarm_run >= self.config.persist and self.config.locate:
             self._locate(result, obs, penalty)
         return result
+
+    def _observations(self, scores: dict[tuple[str, str], Score]) -> dict[str, tuple[str, Score]]:
+        """One observation per decision mode: (the sensor with the smallest σ of its shift, its score)."""
+        obs: dict[str, tuple[str, Score]] = {}
+        for (mode, sensor), sc in scores.items():
+            if mode in self.bridge.decision_modes and (
+                mode not in obs or sc.sigma_percent < obs[mode][1].sigma_percent
+            ):
+                obs[mode] = (sensor, sc)
+        return obs
 
     def _locate(self, result: WindowResult, obs: dict[str, tuple[str, Score]], penalty: float) -> None:
         """Which supports, how deep (into ``result``), or why not (``result.undecided``)."""
