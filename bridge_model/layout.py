@@ -8,7 +8,7 @@ Table 1 and §2) and a bridge file (``bridge_model.bridge_file``) are meshed by 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -98,6 +98,13 @@ class BridgeLayout:
         """The energy category of a support's column and piles: the paper's names on the paper's
         bridge (``lhs_abutment`` …), the support's own name on any other."""
         return PAPER_CATEGORY[name] if self.is_paper else name
+
+    def mirrored(self) -> BridgeLayout:
+        """The same bridge seen from its other end (supports right to left, each at deck length −
+        x): a truck crossing it left to right crosses this one right to left."""
+        length, first = self.deck_length_m, self.supports[0].x_m
+        flipped = tuple(replace(s, x_m=first + length - (s.x_m - first)) for s in reversed(self.supports))
+        return replace(self, supports=flipped)
 
     @property
     def is_paper(self) -> bool:

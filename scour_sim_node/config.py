@@ -145,6 +145,9 @@ class SimulationConfig:
             raise ConfigError(f"sensors {names}: need at least one, with unique names")
 
 
+DIRECTIONS = ("left_to_right", "right_to_left")
+
+
 @dataclass(frozen=True)
 class PassSpec:
     """One vehicle crossing: its speed, road, seed and the scour state in force."""
@@ -159,8 +162,15 @@ class PassSpec:
     day: float | None = None
     """When the pass comes, days since the start of the scenario's site (sim time); None without
     a site (passes then follow one another)."""
+    direction: str = "left_to_right"
+    """Which way the truck crosses: ``left_to_right`` (from the first support to the last, the
+    paper's) or ``right_to_left``. A support's local mode rings after the departure only if the
+    truck left near it: the modes of the supports it crossed first (ζ ≈ 4 %) have died away by
+    then (docs/model.md, "Both directions")."""
 
     def __post_init__(self) -> None:
+        if self.direction not in DIRECTIONS:
+            raise ConfigError(f"direction = {self.direction!r}: choose {' or '.join(DIRECTIONS)}")
         if isinstance(self.speed_kmh, bool) or not isinstance(self.speed_kmh, (int, float)):
             raise ConfigError(f"speed_kmh = {self.speed_kmh!r}: must be a number")
         if not (math.isfinite(self.speed_kmh) and 1.0 <= self.speed_kmh <= 200.0):
@@ -180,11 +190,15 @@ class PassSpec:
     def speed_m_per_s(self) -> float:
         return self.speed_kmh / 3.6
 
+    @property
+    def reversed(self) -> bool:
+        return self.direction == "right_to_left"
+
 
 # --------------------------------------------------------------------------------------------
 # The world's part of a scenario: the passes and how they are integrated
 
-PASS_KEYS: tuple[str, ...] = ("speed_kmh", "road_class", "scour", "seed", "mass_factor", "day")
+PASS_KEYS: tuple[str, ...] = ("speed_kmh", "road_class", "scour", "seed", "mass_factor", "day", "direction")
 
 
 def parse_scour(raw: Any, where: str) -> ScourState:
@@ -220,6 +234,7 @@ def parse_pass(p: Any, where: str, default_seed: int) -> PassSpec:
             scour=scour,
             mass_factor=number_field(p.get("mass_factor", 1.0), f"{where}.mass_factor"),
             day=number_field(p["day"], f"{where}.day") if "day" in p else None,
+            direction=str(p.get("direction", "left_to_right")),
         )
     except ConfigError as exc:
         msg = str(exc)

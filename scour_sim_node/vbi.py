@@ -19,7 +19,7 @@ import copy
 import json
 import math
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 from functools import lru_cache
 from typing import Any
 
@@ -207,7 +207,11 @@ class Pass:
         self.sim = sim or SimulationConfig()
         spec.scour.validate_for(self.bridge_config)
         self.vehicle = Vehicle.from_config((vehicle or VehicleConfig()).scaled(spec.mass_factor))
-        self.dyn = bridge_dynamics(self.bridge_config, spec.scour, self.sim)
+        frame = self.bridge_config
+        if spec.reversed:  # right to left = left to right over the bridge seen from its other end
+            frame = replace(frame, bridge=layout_of(frame).mirrored())
+        self.dyn = bridge_dynamics(frame, spec.scour, self.sim)
+        """The model the truck crosses left to right (for a right-to-left pass, the mirrored one)."""
 
         v = spec.speed_m_per_s
         L = layout_of(self.bridge_config).deck_length_m
@@ -248,6 +252,7 @@ class Pass:
             "road_class": self.spec.road_class,
             "seed": self.spec.seed,
             "mass_factor": self.spec.mass_factor,
+            "direction": self.spec.direction,
             "scour_m": self.spec.scour.as_dict(),
             "dt_s": self.sim.dt,
             "sample_rate_hz": 1.0 / self.sim.dt,
@@ -296,15 +301,17 @@ class Pass:
         """The bridge's modal (q, q̇, q̈) after the last sample computed (updated in place)."""
         self.unconverged_steps = 0
         # Sample 0 is the initial state: bridge at rest.
-        first = PassBlock(
-            0,
-            np.zeros(1),
-            np.zeros((1, n_s)),
-            np.zeros((1, n_s)),
-            x_axles0[None, :].copy(),
-            contact[None, :].copy(),
-            np.zeros((1, 2)),
-            np.zeros(1, dtype=np.int32),
+        first = self._physical(
+            PassBlock(
+                0,
+                np.zeros(1),
+                np.zeros((1, n_s)),
+                np.zeros((1, n_s)),
+                x_axles0[None, :].copy(),
+                contact[None, :].copy(),
+                np.zeros((1, 2)),
+                np.zeros(1, dtype=np.int32),
+            )
         )
         pending = [first]
         n_pending = 1
@@ -331,7 +338,7 @@ class Pass:
                     (acc, dsp, ax, pf, wd, it),
                 )
                 t = (next_step + 1 + np.arange(m, dtype=np.float64)) * self.sim.dt
-                pending.append(PassBlock(next_step + 1, t, acc, dsp, ax, pf, wd, it))
+                pending.append(self._physical(PassBlock(next_step + 1, t, acc, dsp, ax, pf, wd, it)))
                 n_pending += m
                 next_step += m
                 self.unconverged_steps = int(flags[1])
@@ -345,8 +352,17 @@ class Pass:
             pending = [rest] if len(rest) else []
             n_pending = len(rest)
 
+    def _physical(self, block: PassBlock) -> PassBlock:
+        """A block computed on the mirrored bridge (right-to-left pass) in the bridge's own frame:
+        longitudinal motion and axle positions flip; forces and vertical motion do not."""
+        if not self.spec.reversed:
+            return block
+        length = self.dyn.deck_length_m
+        return replace(block, accel=-block.accel, disp=-block.disp, axle_x=length - block.axle_x)
+
     def departure_state(self) -> tuple[Array, Array, int]:
-        """The bridge's physical displacement and velocity (active DOFs) at the first sample after
+        """The bridge's physical displacement and velocity (active DOFs of ``self.dyn.model``, the
+        mirrored model for a right-to-left pass) at the first sample after
         the rear axle has left (at the very instant it still presses on the deck's end), and that
         sample's index: where the free vibration starts. Runs the pass that far."""
         short = copy.copy(self)  # the same road, truck and bridge, stopped at the departure

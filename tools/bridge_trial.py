@@ -24,6 +24,8 @@ from typing import Any
 
 import numpy as np
 
+from scour_sim_node.config import DIRECTIONS
+
 
 @dataclass
 class CaseTally:
@@ -62,7 +64,13 @@ def parse_case(text: str) -> dict[str, float]:
 
 
 def run_trial(
-    bridge_file: Path, noise_ug: float, baseline: int, per_case: int, cases: list[dict[str, float]], seed: int
+    bridge_file: Path,
+    noise_ug: float,
+    baseline: int,
+    per_case: int,
+    cases: list[dict[str, float]],
+    seed: int,
+    directions: tuple[str, ...] = ("left_to_right",),
 ) -> dict[str, Any]:
     from threadpoolctl import threadpool_limits
 
@@ -91,6 +99,7 @@ def run_trial(
         spec = PassSpec(
             speed_kmh=float(rng.uniform(30.0, 100.0)), road_class=str(rng.choice(["A", "B"])),
             seed=pass_seed, scour=SupportDepths(scour),
+            direction=str(rng.choice(directions)) if len(directions) > 1 else directions[0],
         )  # fmt: skip
         accel = Pass(spec, config, sim).run().accel
         sensed = sensor_windows(
@@ -128,6 +137,7 @@ def run_trial(
         "baseline_passes": baseline,
         "passes_per_case": per_case,
         "seed": seed,
+        "directions": list(directions),
         "model_update": locator.update.summary() if locator.update else None,
         "learnt_hz": locator.learnt_hz,
         "cases": [t.to_json() for t in tallies],
@@ -144,6 +154,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--passes", type=int, default=5, help="passes per scour case (default 5)")
     p.add_argument("--depth", type=float, default=1.0, help="m at each support in turn (default 1)")
     p.add_argument("--cases", help="instead: none,p2=1.5,west=1+east=1,…")
+    p.add_argument(
+        "--directions",
+        default="left_to_right",
+        help=f"the trucks' directions, one drawn at random per pass: {','.join(DIRECTIONS)}, or one of them"
+        " (default left_to_right)",
+    )
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--seed-role", help="enter the seed in the ledger docs/seeds.json with this role")
     p.add_argument("--json", type=Path, help="write the result here")
@@ -156,6 +172,10 @@ def main(argv: list[str] | None = None) -> int:
         config = load_bridge(args.bridge)
         plan_for(config)  # a bridge without sensors is refused here, in one line
         names = layout_of(config).names
+        directions = tuple(args.directions.split(","))
+        bad = sorted(set(directions) - set(DIRECTIONS))
+        if bad or not directions:
+            raise ValueError(f"--directions {args.directions}: choose among {', '.join(DIRECTIONS)}")
         cases = (
             [parse_case(c) for c in args.cases.split(",")]
             if args.cases
@@ -168,7 +188,7 @@ def main(argv: list[str] | None = None) -> int:
         from scourwatch.studies import provenance
 
         provenance.record([args.seed], args.seed_role, f"bridge_trial {args.bridge.name}")
-    out = run_trial(args.bridge, args.noise_density, args.baseline, args.passes, cases, args.seed)
+    out = run_trial(args.bridge, args.noise_density, args.baseline, args.passes, cases, args.seed, directions)
     text = json.dumps(out, indent=1)
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
