@@ -70,12 +70,12 @@ design: install
 
 # The any-bridge locator on the shipped three-span in the pure cores (tools/bridge_trial.py): the
 # design's sensors written into bridges/three_span_instrumented.yaml, then healthy and scoured passes.
-TRIAL_SEED ?= 2803
+TRIAL_SEED ?= 2804
 bridge-trial: install
 	$(VENV)/bin/scourwatch design --bridge bridges/three_span.yaml --noise-density 25 --seed $(DESIGN_SEED) \
 		--write bridges/three_span_instrumented.yaml
 	$(PY) -m tools.bridge_trial --bridge bridges/three_span_instrumented.yaml --noise-density 1 \
-		--baseline 10 --passes 5 --seed $(TRIAL_SEED) --seed-role report --json docs/bridges/three_span_trial.json
+		--baseline 10 --passes 5 --directions left_to_right,right_to_left --seed $(TRIAL_SEED) --seed-role report --json docs/bridges/three_span_trial.json
 
 bench: install
 	$(PY) -m pip install --quiet -e '.[bench]'

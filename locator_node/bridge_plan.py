@@ -92,7 +92,7 @@ class BridgePlan:
     bridge; not on the paper's, whose committed study was made without the rule)."""
     shapes: dict[str, dict[str, float]] = field(default_factory=dict)
     """Local mode → sensor → |φ| there (the design model's horizontal shape at each sensor):
-    which support's mode a pole is, read from all the sensors at once (``Locator``'s shape check;
+    which support's mode a pole is, read from all the sensors at once (``locator_node.shaped``;
     empty on the paper's bridge, whose sensors were placed so that each reads its own)."""
 
     @property

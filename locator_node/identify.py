@@ -123,38 +123,7 @@ def matrix_pencil_orders(
     return out
 
 
-def amplitude_at(
-    x: NDArray[np.float64],
-    fs: float,
-    frequency_hz: float,
-    window_s: float,
-    fs_target: float,
-    orders: tuple[int, ...] = (24, 30, 36),
-    tolerance: float = 0.01,
-) -> float:
-    """The amplitude (signal units) of the pole nearest ``frequency_hz`` (within ``tolerance``,
-    relative) in one sensor's free decay: the median over the model orders of the strongest such
-    pole, 0 where no order has one. Several sensors' amplitudes of one pole are its shape."""
-    usable = _usable(x)
-    if usable is None:
-        return 0.0
-    scale = float(np.max(np.abs(np.asarray(x, dtype=np.float64))))
-    y, fs_d = decimate_causal(usable[: round(window_s * fs) + 1], fs, fs_target)
-    fit = tuple(o for o in orders if y.size >= 4 * o)
-    if not fit:
-        return 0.0
-    try:
-        fits = matrix_pencil_orders(y, fs_d, fit)
-    except np.linalg.LinAlgError:
-        return 0.0
-    lo, hi = frequency_hz * (1.0 - tolerance), frequency_hz * (1.0 + tolerance)
-    found = [
-        max((p.amplitude for p in poles if lo <= p.frequency_hz <= hi), default=0.0) for poles, _ in fits
-    ]
-    return scale * float(np.median(found))
-
-
-def _usable(x: NDArray[np.float64]) -> NDArray[np.float64] | None:
+def usable(x: NDArray[np.float64]) -> NDArray[np.float64] | None:
     """x as float64 scaled to a peak of 1, or None if it cannot be fitted (too short, non-finite,
     all zero, too large to square). Frequencies, damping and energy shares are scale-free."""
     x = np.asarray(x, dtype=np.float64)
@@ -192,10 +161,10 @@ def fft_peak(
 ) -> ModalEstimate | None:
     """Largest FFT peak inside the band (outside every excluded interval), optionally refined by
     parabolic interpolation of log |X|."""
-    usable = _usable(x)
-    if usable is None:
+    scaled = usable(x)
+    if scaled is None:
         return None
-    x = usable
+    x = scaled
     spec = np.abs(np.fft.rfft(x - x.mean()))
     f = np.fft.rfftfreq(x.size, 1.0 / fs)
     inside = (f >= band_hz[0]) & (f <= band_hz[1])
@@ -288,10 +257,10 @@ def free_decay_mode(
     lo, hi = band_hz
     if not 0 < lo < hi < fs / 2:
         raise ValueError(f"band {band_hz} Hz must lie in (0, {fs / 2}) Hz")
-    usable = _usable(x)
-    if usable is None:
+    scaled = usable(x)
+    if scaled is None:
         return None
-    x = usable
+    x = scaled
     y, fs_d = decimate_causal(x[: round(window_s * fs) + 1], fs, fs_target)
     n = y.size
     picks: list[tuple[Pole, float, int]] = []

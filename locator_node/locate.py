@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import scipy.stats
@@ -28,7 +28,8 @@ from locator_node.bridge_plan import PLAN as PLAN  # re-exported: the paper's pl
 from locator_node.bridge_plan import TrackedMode as TrackedMode
 from locator_node.compensate import Compensation, Conditions
 from locator_node.depth import Inversion, Observation, ShiftModel, invert
-from locator_node.identify import ModalEstimate, amplitude_at, fft_peak, free_decay_mode
+from locator_node.identify import ModalEstimate, fft_peak, free_decay_mode
+from locator_node.shaped import JointFit, joint_fit, shaped_mode
 from locator_node.update import ModelUpdate, fit_factors
 from msgs_schema.records import location_of, odds_text, set_title
 
@@ -39,19 +40,6 @@ the frequency the baseline measured. Modes are told apart by the sensor that car
 the energy rule of ``free_decay_mode``; an excluded neighbour is taken where this window found it."""
 COINCIDENT = 0.01
 """Two local modes within 1 % of each other in one window are one pole."""
-SHAPE_RIVALS = 0.05
-"""Local modes within 5 % of a pole's frequency are its rivals in the shape check."""
-SHAPE_MARGIN = 0.1
-"""A pole is given to a rival whose shape fits its amplitudes better than its own by this much MAC
-(the three-span's most alike pair, pier 2 and the east abutment, have MAC 0.75 at the sensors)."""
-
-
-def _mac(a: NDArray[np.float64], b: NDArray[np.float64]) -> float:
-    """Modal assurance criterion of two amplitude vectors (0 when either is zero)."""
-    den = float(a @ a) * float(b @ b)
-    return float(a @ b) ** 2 / den if den > 0 else 0.0
-
-
 BASELINE_SCREEN = (0.95, 1.05)
 """When learning ends, a healthy window more than 5 % from its mode's baseline median is dropped:
 healthy windows scatter by tenths of a percent, a misread pole by a neighbour's distance."""
@@ -300,41 +288,50 @@ class Locator:
 
     def identify_all(self, windows: dict[str, NDArray[np.float64]], fs: float) -> list[ModalEstimate | None]:
         """Every tracked mode of the plan from one pass's windows, in plan order (a mode found
-        here is excluded from the bands of later modes that name it)."""
+        here is excluded from the bands of later modes that name it). On a bridge whose plan has
+        shapes, a local mode is told by its shape over all the sensors (``shaped``)."""
         out: list[ModalEstimate | None] = []
         found: dict[str, float] = {}
+        fitted: dict[tuple[float, float], JointFit | None] = {}
         for m in self.plan:
-            est = self.identify(m, windows[m.sensor], fs, found) if m.sensor in windows else None
-            est = self._shape_checked(m, est, windows, fs)
+            if m.sensor not in windows:
+                est = None
+            elif self._by_shape(m, windows):
+                est = self._shaped(m, windows, fs, found, fitted)
+            else:
+                est = self.identify(m, windows[m.sensor], fs, found)
             if est is not None and est.valid:
                 found.setdefault(m.mode, est.frequency_hz)
             out.append(est)
         return out
 
-    def _shape_checked(
-        self, m: TrackedMode, est: ModalEstimate | None, windows: dict[str, NDArray[np.float64]], fs: float
+    def _by_shape(self, m: TrackedMode, windows: dict[str, NDArray[np.float64]]) -> bool:
+        """A local mode with a design shape seen by at least two of this window's sensors (the
+        pencil method only)."""
+        shape = self.bridge.shapes.get(m.mode) if m.support is not None else None
+        return self.config.method == "pencil" and shape is not None and sum(s in windows for s in shape) >= 2
+
+    def _shaped(
+        self,
+        m: TrackedMode,
+        windows: dict[str, NDArray[np.float64]],
+        fs: float,
+        found: dict[str, float],
+        fitted: dict[tuple[float, float], JointFit | None],
     ) -> ModalEstimate | None:
-        """A local mode's pole, kept only if its amplitudes at all the sensors look more like its
-        own shape than like a nearby local mode's (MAC, ``SHAPE_MARGIN``): close local modes are
-        read at each other's sensors (the three-span's pier 2 at the east abutment's). Bridges
-        without shapes in their plan (the paper's) are not checked."""
-        shapes = self.bridge.shapes
-        if not shapes or m.support is None or est is None or not est.valid or m.mode not in shapes:
-            return est
-        f = est.frequency_hz
-        centre = self.learnt_hz or self.reference_hz
-        rivals = [
-            k for k in shapes if k != m.mode and k in centre and abs(centre[k] / f - 1.0) <= SHAPE_RIVALS
-        ]
-        sensors = [s for s in shapes[m.mode] if s in windows]
-        if not rivals or len(sensors) < 2:
-            return est
-        seen = np.array([amplitude_at(windows[s], fs, f, m.window_s, m.fs_hz, m.orders) for s in sensors])
-        mac = {k: _mac(seen, np.array([shapes[k][s] for s in sensors])) for k in (m.mode, *rivals)}
-        best = max(mac, key=lambda k: mac[k])
-        if best != m.mode and mac[best] - mac[m.mode] >= SHAPE_MARGIN:
-            return None  # another support's pole: this support's mode was not seen
-        return est
+        """``m`` chosen by shape from one joint fit of every sensor per window (``fitted``).
+        Other supports' local modes are not excluded from the band: the shape tells them apart."""
+        key = (m.window_s, m.fs_hz)
+        if key not in fitted:
+            sensors = {s for shape in self.bridge.shapes.values() for s in shape}
+            shown = {s: x for s, x in windows.items() if s in sensors}
+            fitted[key] = joint_fit(shown, fs, m.window_s, m.fs_hz)
+        fit = fitted[key]
+        if fit is None:
+            return None
+        decks = tuple(e for e in m.exclude if e not in self.bridge.support_of)
+        band, exclude = self.bands(replace(m, exclude=decks), found)
+        return shaped_mode(m.mode, m.sensor, fit, self.bridge.shapes, band, exclude)
 
     def reset_persistence(self) -> None:
         """Forget the run of alarming windows (the study's passes are independent bridges in time)."""

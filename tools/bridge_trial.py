@@ -95,6 +95,11 @@ def run_trial(
     rng = np.random.default_rng(seed)
     fs = 1.0 / sim.dt
 
+    local = [m for m in locator.plan if m.support is not None]
+    seen = {d: {m.mode: 0 for m in local} for d in directions}
+    """Direction → local mode → windows that identified it (a mode rings only near the exit)."""
+    passes = dict.fromkeys(directions, 0)
+
     def decide(pass_seed: int, scour: dict[str, float]) -> Any:
         spec = PassSpec(
             speed_kmh=float(rng.uniform(30.0, 100.0)), road_class=str(rng.choice(["A", "B"])),
@@ -106,7 +111,12 @@ def run_trial(
             accel, names, None, pass_seed, fs, None, {s: SensorSpec(noise_ug) for s in names}
         )
         windows = {s: w.window for s, w in sensed.items() if w.window is not None}
-        return locator.process(windows, fs)
+        result = locator.process(windows, fs)
+        passes[spec.direction] += 1
+        for m, est in zip(locator.plan, result.estimates, strict=True):
+            if m.support is not None and est.valid:
+                seen[spec.direction][m.mode] += 1
+        return result
 
     t0 = time.perf_counter()
     for k in range(baseline):
@@ -141,6 +151,7 @@ def run_trial(
         "model_update": locator.update.summary() if locator.update else None,
         "learnt_hz": locator.learnt_hz,
         "cases": [t.to_json() for t in tallies],
+        "identified": {d: {"windows": passes[d], "local_modes": seen[d]} for d in directions},
         "wall_s": time.perf_counter() - t0,
         "commit": code_version(),
     }

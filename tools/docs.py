@@ -11,6 +11,7 @@ from __future__ import annotations
 import re
 import sys
 from pathlib import Path
+from typing import Any
 
 from msgs_schema import contract, params
 
@@ -242,8 +243,25 @@ def trial_block() -> str:
                 f"| {scour} | {c['windows']} | {c['alarmed']} | {c['located']} | {c['wrong_support']} "
                 f"| {c['undetermined']} | {rmse} |"
             )
-        out.append("")
+        out += ["", *_identified_rows(d.get("identified", {}))]
     return "\n".join(out).rstrip()
+
+
+def _identified_rows(identified: dict[str, dict[str, Any]]) -> list[str]:
+    """How often each local mode was identified, by the trucks' direction (all the trial's windows)."""
+    if not identified:
+        return []
+    modes = list(next(iter(identified.values()))["local_modes"])
+    out = [
+        "Windows in which each support's local mode was identified, by the direction the truck left in:",
+        "",
+        "| direction | windows | " + " | ".join(modes) + " |",
+        "|---|---|" + "---|" * len(modes),
+    ]
+    for direction, row in identified.items():
+        counts = " | ".join(str(row["local_modes"][m]) for m in modes)
+        out.append(f"| {direction.replace('_', ' ')} | {row['windows']} | {counts} |")
+    return [*out, ""]
 
 
 TABLES = {

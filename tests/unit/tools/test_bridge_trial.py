@@ -25,3 +25,6 @@ def test_a_short_trial_counts_every_window_once():
         assert c["windows"] == 1
         assert c["located"] + c["wrong_support"] + c["undetermined"] <= c["alarmed"] <= 1
     assert out["cases"][0]["located"] == out["cases"][0]["wrong_support"] == 0  # nothing to name
+    seen = out["identified"]["left_to_right"]
+    assert seen["windows"] == 2 + 2 and set(seen["local_modes"]) == {"west", "p1", "p2", "east"}
+    assert all(0 <= n <= seen["windows"] for n in seen["local_modes"].values())
