@@ -60,4 +60,5 @@ def test_windows_that_cannot_be_fitted_give_none():
     assert joint_fit({"S1": good["S1"], "S2": np.full(3000, np.nan)}, FS, 1.5, 250.0) is None
     assert joint_fit({"S1": good["S1"][:40], "S2": good["S2"][:40]}, FS, 1.5, 250.0) is None
     fit = joint_fit({"S1": good["S1"], "S2": good["S2"]}, FS, 1.5, 250.0)
-    assert fit is not None and shaped_mode("east", "S3", fit, SHAPES, (6.0, 13.0)) is None  # own sensor missing
+    assert fit is not None
+    assert shaped_mode("east", "S3", fit, SHAPES, (6.0, 13.0)) is None  # its own sensor is missing
