@@ -118,6 +118,13 @@ def bench_block() -> str:
         f" ({min(steps):.0f}–{max(steps):.0f} µs a step); a scour state's set-up (assembly, full eigen"
         f" solution, operators) {b['vbi_passes'][0]['setup_s']:.2f} s",
     ]
+    for r in b.get("bridges", []):
+        spans = " + ".join(f"{x:g}" for x in r["spans_m"])
+        lines.append(
+            f"- `bridges/{r['bridge']}.yaml` ({spans} m, {r['dof_active']} active DOFs): a 60 km/h pass"
+            f" {r['realtime_factor']:.0f}× real time, one scour state's cold eigen-solution"
+            f" {r['eigen_solution_s']:.2f} s"
+        )
     if b.get("speedup_vs_opensees"):
         lines.append(
             f"- {b['speedup_vs_opensees']:.0f}× faster than OpenSeesPy's moving-force transient of the same"
