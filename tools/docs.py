@@ -115,7 +115,7 @@ def bench_block() -> str:
         f" ({m['cores']} cores; numpy {m['numpy']}, scipy {m['scipy']}, numba {m['numba']}):",
         "",
         f"- a whole pass on the full-order model with VBI: {passes} real time at {speeds} km/h"
-        f" ({min(steps):.0f}–{max(steps):.0f} µs a step); a scour state's set-up (assembly, full eigen"
+        f" ({min(steps):.1f}–{max(steps):.1f} µs a step); a scour state's set-up (assembly, full eigen"
         f" solution, operators) {b['vbi_passes'][0]['setup_s']:.2f} s",
     ]
     for r in b.get("bridges", []):
