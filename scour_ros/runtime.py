@@ -6,6 +6,7 @@ import faulthandler
 import os
 import signal
 import sys
+import threading
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -24,6 +25,13 @@ EXIT_DUMP_S = 9.0
 """A node whose exit path (acknowledgements, teardown) takes longer than this writes every
 thread's stack into its log: the launcher escalates to SIGTERM at 12 s, and a hang there must
 leave evidence of where it was (``faulthandler``; SIGUSR1 does the same at any time)."""
+
+TEARDOWN_S = 4.0
+"""Once a node's own goodbye is done (``on_shutdown``: its last messages acknowledged), the
+middleware's teardown gets this long. rclpy's ``destroy_node`` was seen to hang for ever in
+``destroy_when_not_in_use`` (the DDS participant's deletion; 2 starts in ~150, the sim's and a
+sensor's): past this the node writes every thread's stack into its log and leaves with its own
+exit code, instead of being killed by the launcher with nothing said."""
 
 BLAS_THREAD_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 """One BLAS thread per node process: each node is one pipeline, seven of them share the machine's
@@ -174,10 +182,39 @@ def spin_node(
                 node.on_shutdown()
             except Exception:
                 pass
-            node.destroy_node()
-        rclpy.try_shutdown()
+        bounded_teardown(lambda: _teardown(rclpy, node), code)
         faulthandler.cancel_dump_traceback_later()
     return code
+
+
+def _teardown(rclpy: Any, node: Any) -> None:
+    if node is not None:
+        node.destroy_node()
+    rclpy.try_shutdown()
+
+
+def bounded_teardown(teardown: Callable[[], None], code: int, limit_s: float = TEARDOWN_S) -> None:
+    """Run ``teardown``; if it has not returned within ``limit_s``, say so and where it hangs (every
+    thread's stack) on stderr and end the process with ``code`` (``TEARDOWN_S``)."""
+
+    def leave() -> None:
+        print(
+            f"exit: the middleware's teardown did not return in {limit_s:g} s; leaving without it"
+            " (stacks below)",
+            file=sys.stderr,
+            flush=True,
+        )
+        faulthandler.dump_traceback(all_threads=True)
+        sys.stderr.flush()
+        os._exit(code)
+
+    watchdog = threading.Timer(limit_s, leave)
+    watchdog.daemon = True
+    watchdog.start()
+    try:
+        teardown()
+    finally:
+        watchdog.cancel()
 
 
 def diagnostic_array(node: Any, level: int, message: str, values: dict[str, Any]) -> Any:
