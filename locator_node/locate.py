@@ -412,48 +412,15 @@ class Locator:
         comp = self.compensation
         if comp is not None and conditions is None:
             raise ValueError("a compensated locator needs the window's conditions (its thermometers)")
-        estimates: list[ModalEstimate] = []
-        scores: dict[tuple[str, str], Score] = {}
         values = {
             Baseline.key(m.sensor, m.mode): (e.frequency_hz, e.sigma_hz)
             for m, e in zip(self.plan, found, strict=True)
             if e is not None and e.valid
         }
-        compensated = (
-            comp.scores(conditions, values) if comp is not None and comp.fitted and conditions else {}
-        )
-        for m, est in zip(self.plan, found, strict=True):
-            if est is None:
-                estimates.append(ModalEstimate.missing(m.mode, m.sensor))
-                continue
-            est = est.at(m.mode, m.sensor)
-            if learning:
-                sc = None
-            elif comp is not None:
-                sc = compensated.get(Baseline.key(m.sensor, m.mode)) if est.valid else None
-            else:
-                sc = self.baseline.score(m.sensor, m.mode, est.frequency_hz, est.sigma_hz)
-            if sc is not None:
-                scores[(m.mode, m.sensor)] = sc
-                est = est.scored(sc.shift_percent, sc.z)
-            estimates.append(est)
+        estimates, scores = self._scored(found, conditions, values, learning)
         used = sorted({e.sensor for e in estimates if e.valid})
         if learning:
-            if comp is not None and conditions is not None and not comp.add(conditions, values):
-                return WindowResult(
-                    estimates,
-                    True,
-                    sensors_used=used,
-                    undecided=f"not trained on: the ground may be frozen (frost index"
-                    f" {conditions.frost_index_cday:.0f} °C·day)",
-                )
-            for e in estimates:
-                if e.valid:
-                    self.baseline.add(e.sensor, e.mode, e.frequency_hz, e.sigma_hz)
-            self.windows_learnt += 1
-            if not self.learning():
-                self._learnt()
-            return WindowResult(estimates, True, sensors_used=used)
+            return self._learn(estimates, values, conditions, used)
         decision = self.bridge.decision_modes
         obs = self._observations(scores)
         # The alarm watches the alarm modes (M1, from whichever sensor sees it sharpest), each
@@ -492,6 +459,62 @@ class Locator:
         if self._alarm_run >= self.config.persist and self.config.locate:
             self._locate(result, obs, penalty)
         return result
+
+    def _scored(
+        self,
+        found: list[ModalEstimate | None],
+        conditions: Conditions | None,
+        values: dict[str, tuple[float, float]],
+        learning: bool,
+    ) -> tuple[list[ModalEstimate], dict[tuple[str, str], Score]]:
+        """The plan's estimates named and, once learnt, scored against the (compensated) baseline."""
+        comp = self.compensation
+        compensated = (
+            comp.scores(conditions, values) if comp is not None and comp.fitted and conditions else {}
+        )
+        estimates: list[ModalEstimate] = []
+        scores: dict[tuple[str, str], Score] = {}
+        for m, est in zip(self.plan, found, strict=True):
+            if est is None:
+                estimates.append(ModalEstimate.missing(m.mode, m.sensor))
+                continue
+            est = est.at(m.mode, m.sensor)
+            if learning:
+                sc = None
+            elif comp is not None:
+                sc = compensated.get(Baseline.key(m.sensor, m.mode)) if est.valid else None
+            else:
+                sc = self.baseline.score(m.sensor, m.mode, est.frequency_hz, est.sigma_hz)
+            if sc is not None:
+                scores[(m.mode, m.sensor)] = sc
+                est = est.scored(sc.shift_percent, sc.z)
+            estimates.append(est)
+        return estimates, scores
+
+    def _learn(
+        self,
+        estimates: list[ModalEstimate],
+        values: dict[str, tuple[float, float]],
+        conditions: Conditions | None,
+        used: list[str],
+    ) -> WindowResult:
+        """A training window: into the baseline (and the compensation), unless the ground may be frozen."""
+        comp = self.compensation
+        if comp is not None and conditions is not None and not comp.add(conditions, values):
+            return WindowResult(
+                estimates,
+                True,
+                sensors_used=used,
+                undecided=f"not trained on: the ground may be frozen (frost index"
+                f" {conditions.frost_index_cday:.0f} °C·day)",
+            )
+        for e in estimates:
+            if e.valid:
+                self.baseline.add(e.sensor, e.mode, e.frequency_hz, e.sigma_hz)
+        self.windows_learnt += 1
+        if not self.learning():
+            self._learnt()
+        return WindowResult(estimates, True, sensors_used=used)
 
     def _observations(self, scores: dict[tuple[str, str], Score]) -> dict[str, tuple[str, Score]]:
         """One observation per decision mode: (the sensor with the smallest σ of its shift, its score)."""

@@ -39,6 +39,20 @@ class CaseTally:
     undetermined: int = 0
     depth_errors_m: list[float] = field(default_factory=list)
 
+    def count(self, result: Any) -> None:
+        """One window's decision against the case's truth."""
+        self.windows += 1
+        self.alarmed += bool(result.alarm)
+        scoured = {s for s, d in self.case.items() if d > 0}
+        if result.supports:
+            if set(result.supports) - scoured:
+                self.wrong += 1
+            elif set(result.supports) == scoured:
+                self.located += 1
+                self.depth_errors_m += [result.depths_m[s] - self.case[s] for s in scoured]
+        elif result.candidates:
+            self.undetermined += 1
+
     def to_json(self) -> dict[str, Any]:
         err = self.depth_errors_m
         return {
@@ -63,6 +77,59 @@ def parse_case(text: str) -> dict[str, float]:
     return out
 
 
+class _Trial:
+    """One bridge's locator fed VBI passes as the locator node would be, with per-direction tallies
+    of the windows that identified each local mode (a mode rings only near the exit)."""
+
+    def __init__(
+        self, bridge_file: Path, noise_ug: float, baseline: int, seed: int, directions: tuple[str, ...]
+    ) -> None:
+        from bridge_model.bridge_file import load_bridge
+        from bridge_model.fem.bridge import layout_of
+        from locator_node.bridge_plan import plan_for
+        from locator_node.locate import Locator, LocatorConfig
+        from scour_sim_node.config import SimulationConfig
+
+        self.config = load_bridge(bridge_file)
+        self.layout = layout_of(self.config)
+        plan = plan_for(self.config)
+        self.locator = Locator(plan.reference_hz(), LocatorConfig(baseline_passes=baseline), bridge=plan)
+        self.sim = SimulationConfig(sensors=self.layout.sensors)
+        self.names = [s.name for s in self.layout.sensors]
+        self.noise_ug = noise_ug
+        self.rng = np.random.default_rng(seed)
+        self.directions = directions
+        local = [m for m in self.locator.plan if m.support is not None]
+        self.seen = {d: {m.mode: 0 for m in local} for d in directions}
+        self.passes = dict.fromkeys(directions, 0)
+
+    def decide(self, pass_seed: int, scour: dict[str, float]) -> Any:
+        """Simulate one pass (random speed, road A–B, direction) and decide its window."""
+        from bridge_model.config import SupportDepths
+        from scour_sim_node.config import PassSpec
+        from scour_sim_node.vbi import Pass
+        from sensor_nodes.offline import sensor_windows
+        from sensor_nodes.physics import SensorSpec
+
+        rng, directions = self.rng, self.directions
+        spec = PassSpec(
+            speed_kmh=float(rng.uniform(30.0, 100.0)), road_class=str(rng.choice(["A", "B"])),
+            seed=pass_seed, scour=SupportDepths(scour),
+            direction=str(rng.choice(directions)) if len(directions) > 1 else directions[0],
+        )  # fmt: skip
+        accel = Pass(spec, self.config, self.sim).run().accel
+        fs = 1.0 / self.sim.dt
+        specs = {s: SensorSpec(self.noise_ug) for s in self.names}
+        sensed = sensor_windows(accel, self.names, None, pass_seed, fs, None, specs)
+        windows = {s: w.window for s, w in sensed.items() if w.window is not None}
+        result = self.locator.process(windows, fs)
+        self.passes[spec.direction] += 1
+        for m, est in zip(self.locator.plan, result.estimates, strict=True):
+            if m.support is not None and est.valid:
+                self.seen[spec.direction][m.mode] += 1
+        return result
+
+
 def run_trial(
     bridge_file: Path,
     noise_ug: float,
@@ -74,74 +141,24 @@ def run_trial(
 ) -> dict[str, Any]:
     from threadpoolctl import threadpool_limits
 
-    from bridge_model.bridge_file import load_bridge
-    from bridge_model.config import SupportDepths
-    from bridge_model.fem.bridge import layout_of
-    from locator_node.bridge_plan import plan_for
-    from locator_node.locate import Locator, LocatorConfig
-    from scour_sim_node.config import PassSpec, SimulationConfig
-    from scour_sim_node.vbi import Pass
     from scourwatch.studies.provenance import code_version
-    from sensor_nodes.offline import sensor_windows
-    from sensor_nodes.physics import SensorSpec
 
     threadpool_limits(1)
-    config = load_bridge(bridge_file)
-    layout = layout_of(config)
-    plan = plan_for(config)
-    locator = Locator(plan.reference_hz(), LocatorConfig(baseline_passes=baseline), bridge=plan)
-    sim = SimulationConfig(sensors=layout.sensors)
-    names = [s.name for s in layout.sensors]
-    rng = np.random.default_rng(seed)
-    fs = 1.0 / sim.dt
-
-    local = [m for m in locator.plan if m.support is not None]
-    seen = {d: {m.mode: 0 for m in local} for d in directions}
-    """Direction → local mode → windows that identified it (a mode rings only near the exit)."""
-    passes = dict.fromkeys(directions, 0)
-
-    def decide(pass_seed: int, scour: dict[str, float]) -> Any:
-        spec = PassSpec(
-            speed_kmh=float(rng.uniform(30.0, 100.0)), road_class=str(rng.choice(["A", "B"])),
-            seed=pass_seed, scour=SupportDepths(scour),
-            direction=str(rng.choice(directions)) if len(directions) > 1 else directions[0],
-        )  # fmt: skip
-        accel = Pass(spec, config, sim).run().accel
-        sensed = sensor_windows(
-            accel, names, None, pass_seed, fs, None, {s: SensorSpec(noise_ug) for s in names}
-        )
-        windows = {s: w.window for s, w in sensed.items() if w.window is not None}
-        result = locator.process(windows, fs)
-        passes[spec.direction] += 1
-        for m, est in zip(locator.plan, result.estimates, strict=True):
-            if m.support is not None and est.valid:
-                seen[spec.direction][m.mode] += 1
-        return result
-
+    trial = _Trial(bridge_file, noise_ug, baseline, seed, directions)
     t0 = time.perf_counter()
     for k in range(baseline):
-        decide(seed * 1000 + k, {})
+        trial.decide(seed * 1000 + k, {})
     tallies = []
     for c, case in enumerate(cases):
         tally = CaseTally(case)
         for k in range(per_case):
-            locator.reset_persistence()
-            result = decide(seed * 1000 + 100 * (c + 1) + k, case)
-            tally.windows += 1
-            tally.alarmed += bool(result.alarm)
-            scoured = {s for s, d in case.items() if d > 0}
-            if result.supports:
-                if set(result.supports) - scoured:
-                    tally.wrong += 1
-                elif set(result.supports) == scoured:
-                    tally.located += 1
-                    tally.depth_errors_m += [result.depths_m[s] - case[s] for s in scoured]
-            elif result.candidates:
-                tally.undetermined += 1
+            trial.locator.reset_persistence()
+            tally.count(trial.decide(seed * 1000 + 100 * (c + 1) + k, case))
         tallies.append(tally)
         print(f"{case or 'healthy'}: {tally.to_json()}", file=sys.stderr, flush=True)
+    locator = trial.locator
     return {
-        "bridge": layout.name,
+        "bridge": trial.layout.name,
         "bridge_file": str(bridge_file),
         "noise_density_ug_per_sqrt_hz": noise_ug,
         "baseline_passes": baseline,
@@ -151,7 +168,7 @@ def run_trial(
         "model_update": locator.update.summary() if locator.update else None,
         "learnt_hz": locator.learnt_hz,
         "cases": [t.to_json() for t in tallies],
-        "identified": {d: {"windows": passes[d], "local_modes": seen[d]} for d in directions},
+        "identified": {d: {"windows": trial.passes[d], "local_modes": trial.seen[d]} for d in directions},
         "wall_s": time.perf_counter() - t0,
         "commit": code_version(),
     }

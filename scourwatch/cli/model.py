@@ -180,7 +180,7 @@ def add_modes(sub: Any) -> None:
     p.add_argument(
         "--bridge",
         metavar="FILE",
-        help="a bridge file (SPEC §10, e.g. bridges/three_span.yaml): any bridge's modes",
+        help="a bridge file (keys: docs/bridges.md; e.g. bridges/three_span.yaml): any bridge's modes",
     )
     p.set_defaults(func=cmd_modes)
 

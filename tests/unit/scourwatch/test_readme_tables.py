@@ -24,6 +24,23 @@ def test_the_readme_is_a_manual_its_links_resolve_and_it_names_no_issue():
                 assert (page.parent / target).exists(), f"{page.name}: link to {target} is broken"
 
 
+def test_user_facing_text_cites_no_file_a_user_does_not_have():
+    """SPEC.md is the developers' brief, not in the repository: the README, the docs pages and
+    every command's --help point to docs/ instead."""
+    from scourwatch.cli.main import build_parser
+
+    pages = [README, *README.parent.glob("docs/*.md")]
+    for page in pages:
+        assert "SPEC" not in page.read_text(), f"{page.name} cites SPEC"
+    parser = build_parser()
+    helps = [parser.format_help()]
+    for action in parser._actions:  # argparse lists its subcommands only there
+        if isinstance(action.choices, dict):
+            helps += [sub.format_help() for sub in action.choices.values()]
+    assert len(helps) > 10
+    assert not [h.splitlines()[0] for h in helps if "SPEC" in h]
+
+
 def test_the_tables_name_every_topic_and_parameter():
     topics = topic_table()
     for t in contract.all_topics(("Sx",)):
