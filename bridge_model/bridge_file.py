@@ -1,4 +1,4 @@
-"""Read a bridge file (SPEC §10) into the typed config every model of the project takes.
+"""Read a bridge file into the typed config every model of the project takes.
 
 Every key is checked; anything wrong is one ``ConfigError`` line that names the field as the
 file spells it (``supports[2].pile.length_m = 14.7: must be a whole number of element_m = 0.5 m
@@ -40,6 +40,37 @@ TOP_KEYS = (
     "sensors",
 )
 SUPPORT_KEYS = ("name", "title", "column_height_m", "column", "pile", "soil", "freezes")
+PILE_KEYS = ("EI", "rho_A", "length_m")
+SENSOR_KEYS = ("name", "support", "height_m")
+KEY_DOCS: dict[str, str] = {
+    "name": "text: the bridge's name in reports (default `a bridge`)",
+    "material": "one material for every member: `E`, `rho` (below; default concrete 35 GPa, 2400 kg/m³)",
+    "element_m": "m: the mesh's element length; every span, column height, pile length and sensor"
+    " height is a whole number of them (default 0.5)",
+    "damping_ratio": "Rayleigh damping ratio ζ on modes 1 and 2, in [0, 1) (default 0.02)",
+    "deck": "the deck's section: `EI`, `rho_A` (below)",
+    "spans_m": "span lengths left to right, m (N spans → N + 1 supports)",
+    "soil": "the bridge's soil, API sand (keys below; default the paper's medium dense sand)",
+    "supports": "one entry per support, left to right (keys `supports[k].…`)",
+    "sensors": "optional: accelerometers on the columns (keys `sensors[i].…`); `scourwatch design"
+    " --write` proposes them",
+    "supports[k].name": "required, `[a-z][a-z0-9_]*`, unique: names the support in topics and alerts",
+    "supports[k].title": "text for reports (default: the name)",
+    "supports[k].column_height_m": "required, m: deck level above the pile head (the ground)",
+    "supports[k].column": "required: the column's section, `EI`, `rho_A`",
+    "supports[k].pile": "required: the pile line, `EI`, `rho_A` and `length_m` (m below the pile head,"
+    " at least two elements)",
+    "supports[k].soil": "this support's overrides of the bridge's soil keys, and optional `layers`",
+    "supports[k].soil.layers": "from the pile head down, each `to_m` (m below the pile head; the"
+    " deepest reaches the toe) with any soil keys it overrides",
+    "supports[k].freezes": "true/false: its ground can freeze in winter (default: true at the two end"
+    " supports)",
+    "sensors[i].name": "required, e.g. `S1`, unique: names the sensor's topics",
+    "sensors[i].support": "required: the support whose column carries it",
+    "sensors[i].height_m": "required, m above the pile head, on the column (0 to its height)",
+}
+"""What every structural key of a bridge file means (the section, material and soil keys are the
+config dataclasses' own fields); rendered into docs/bridges.md by ``python -m tools.docs``."""
 NAME = re.compile(r"[a-z][a-z0-9_]*\Z")
 PAPER_FILE = Path(__file__).resolve().parents[1] / "bridges" / "paper.yaml"
 """The paper's bridge as a bridge file (the same model as ``BridgeConfig()``)."""
@@ -121,7 +152,7 @@ def _support(raw: Any, where: str, x_m: float, soil: Soil, element_m: float, end
     height = _on_mesh(
         _positive(d["column_height_m"], f"{where}.column_height_m"), element_m, f"{where}.column_height_m"
     )
-    pile_raw = _mapping(d["pile"], f"{where}.pile", ("EI", "rho_A", "length_m"))
+    pile_raw = _mapping(d["pile"], f"{where}.pile", PILE_KEYS)
     if "length_m" not in pile_raw:
         raise ConfigError(f"{where}.pile.length_m: missing")
     length = _positive(pile_raw["length_m"], f"{where}.pile.length_m")
@@ -175,8 +206,8 @@ def _sensors(raw: Any, layout: BridgeLayout, element_m: float) -> tuple[SensorSp
     out: list[SensorSpec] = []
     for i, entry in enumerate(raw):
         w = f"sensors[{i}]"
-        d = _mapping(entry, w, ("name", "support", "height_m"))
-        for key in ("name", "support", "height_m"):
+        d = _mapping(entry, w, SENSOR_KEYS)
+        for key in SENSOR_KEYS:
             if key not in d:
                 raise ConfigError(f"{w}.{key}: missing")
         name, support = d["name"], d["support"]

@@ -1,4 +1,4 @@
-# The paper's bridge (Hasan et al., SPEC §1–2): two 25 m spans on three integral supports, each on
+# The paper's bridge (Hasan et al.): two 25 m spans on three integral supports, each on
 # a 15 m pile line in medium dense sand; Table 1's sections (LHS abutment −10 % EI, RHS +10 %).
 # `scourwatch modes --bridge bridges/paper.yaml` gives Table 4, as `scourwatch modes` does.
 name: the paper's two-span bridge
@@ -30,7 +30,7 @@ supports:
     column_height_m: 6.0
     column: {EI: 1.0626e+9, rho_A: 4241.0}
     pile: {EI: 2.2266e+9, rho_A: 6785.8, length_m: 15.0}
-sensors:                     # SPEC §2: the anti-nodes of M4 (S1), M1 (S2), M5 (S3) and M6 (S4)
+sensors:                     # the paper's: the anti-nodes of M4 (S1), M1 (S2), M5 (S3) and M6 (S4)
   - {name: S1, support: lhs, height_m: 0.5}
   - {name: S2, support: pier, height_m: 6.0}
   - {name: S3, support: rhs, height_m: 0.5}

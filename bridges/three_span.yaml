@@ -1,4 +1,4 @@
-# A three-span integral bridge (SPEC §10's example): 20 + 30 + 20 m, abutments on 6 m columns,
+# A three-span integral bridge (an example): 20 + 30 + 20 m, abutments on 6 m columns,
 # piers 9 m tall standing in the river, softer layered sand at pier 1, stiffer sand at the west
 # abutment's bank. Sections as the paper's abutments and pier.
 name: three-span example

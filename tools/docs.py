@@ -283,13 +283,42 @@ TABLES = {
 }
 
 
+def field_docs(cls: type) -> dict[str, str]:
+    """A dataclass's fields and the docstring under each (its source is the one place they live)."""
+    import ast
+    import inspect
+    import itertools
+
+    body = ast.parse(inspect.getsource(cls)).body[0].body  # type: ignore[attr-defined]
+    out: dict[str, str] = {}
+    for node, after in itertools.pairwise(body):
+        if isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
+            if isinstance(after, ast.Expr) and isinstance(after.value, ast.Constant):
+                out[node.target.id] = " ".join(str(after.value.value).split())
+    return out
+
+
+def bridge_keys_block() -> str:
+    """Every key a bridge file may hold, with its meaning (the reader's and the config's own words)."""
+    from bridge_model.bridge_file import KEY_DOCS
+    from bridge_model.config import Material, Section, Soil
+
+    rows = ["| key | meaning |", "|---|---|"]
+    rows += [f"| `{k}` | {v} |" for k, v in KEY_DOCS.items()]
+    for where, cls in (("material", Material), ("deck, column, pile", Section), ("soil", Soil)):
+        rows += [f"| `{where}`: `{k}` | {v} |" for k, v in field_docs(cls).items()]
+    return "\n".join(rows)
+
+
+TABLES["bridge_keys"] = bridge_keys_block
+
 DOCS = README.parent / "docs"
 PAGES = {
     README: ("bench", "layout", "design"),
     DOCS / "science.md": ("study",),
     DOCS / "graph.md": ("sensors",),
     DOCS / "ros.md": ("topics", "parameters"),
-    DOCS / "bridges.md": ("trial",),
+    DOCS / "bridges.md": ("bridge_keys", "trial"),
 }
 """Which generated blocks each page holds (each block lives on one page)."""
 

@@ -286,3 +286,20 @@ def test_modes_with_a_bridge_file_refuses_what_it_cannot_do_in_one_line():
             args,
             r.stderr,
         )
+
+
+def test_every_key_the_reader_accepts_is_documented():
+    """docs/bridges.md's key table (KEY_DOCS + the config fields' docstrings) names every key."""
+    from bridge_model.bridge_file import KEY_DOCS, PILE_KEYS, SENSOR_KEYS, SUPPORT_KEYS, TOP_KEYS
+    from bridge_model.config import Material, Section, Soil
+    from tools.docs import bridge_keys_block, field_docs
+
+    assert set(TOP_KEYS) <= set(KEY_DOCS)
+    assert {f"supports[k].{k}" for k in SUPPORT_KEYS} <= set(KEY_DOCS)
+    assert {f"sensors[i].{k}" for k in SENSOR_KEYS} <= set(KEY_DOCS)
+    assert "supports[k].soil.layers" in KEY_DOCS and "length_m" in KEY_DOCS["supports[k].pile"]
+    assert set(PILE_KEYS) - {"length_m"} == set(field_docs(Section))
+    for cls in (Material, Section, Soil):
+        assert set(field_docs(cls)) == set(cls.__dataclass_fields__), cls
+    table = bridge_keys_block()
+    assert all(f"`{k}`" in table for k in (*KEY_DOCS, *Soil.__dataclass_fields__))
