@@ -182,3 +182,26 @@ def test_each_room_imports_alone() -> None:
             [sys.executable, "-c", f"import scourwatch.{room}"], capture_output=True, text=True
         )
         assert r.returncode == 0, r.stderr
+
+
+def test_each_room_exports_its_public_names_lazily() -> None:
+    """``from scourwatch.<room> import name`` for every name of its ``__all__``, each the object its
+    module defines; no export shadows a module of the room; importing a room imports none of them."""
+    import importlib
+    import subprocess
+    import sys
+
+    for room in ROOMS:
+        package = importlib.import_module(f"scourwatch.{room}")
+        assert package.__all__, room
+        modules = {p.stem for p in (ROOT / "scourwatch" / room).glob("*.py")}
+        assert not set(package.__all__) & modules, room
+        for name in package.__all__:
+            value = getattr(package, name)
+            assert value.__module__.startswith(f"scourwatch.{room}."), (room, name)
+    probe = (
+        "import sys, scourwatch.studies;"
+        "print(len([m for m in sys.modules if m.startswith('scourwatch.studies.')]))"
+    )
+    r = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True)
+    assert r.stdout.strip() == "0", r.stdout + r.stderr
