@@ -27,6 +27,7 @@ from bridge_model.config import (
     yaml_number,
 )
 from bridge_model.layout import BridgeLayout, SoilLayer, SupportLayout
+from bridge_model.names import SENSOR_NAMES
 
 TOP_KEYS = (
     "name",
@@ -86,6 +87,14 @@ def load_bridge(path: str | Path) -> BridgeConfig:
         return bridge_from_dict(data)
     except ConfigError as exc:
         raise ConfigError(f"{path}: {exc}") from None
+
+
+def sensor_names(path: str | Path) -> tuple[str, ...]:
+    """The sensors of a bridge file, as listed ("": the paper's S1–S4); ConfigError as ``load_bridge``."""
+    if not str(path):
+        return SENSOR_NAMES
+    layout = load_bridge(path).bridge
+    return tuple(s.name for s in layout.sensors) if layout is not None else SENSOR_NAMES
 
 
 def bridge_from_dict(data: Any) -> BridgeConfig:

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from bridge_model.bridge_file import sensor_names
 from locator_node import status
 from locator_node.assembler import PassAssembler, PassState, PassWindow
 from locator_node.compensate import Conditions, ReadingPairs
@@ -34,6 +35,7 @@ class LocatorNode(ScourNode):
     def __init__(self) -> None:
         super().__init__("scour_locator")
         v = params.declare(self, "scour_locator")
+        self.sensors = sensor_names(v["bridge_file"])  # the bridge file's, else the paper's S1–S4
         self.save_baseline = v["save_baseline_file"]
         self.departure_source = v["departure_source"]
         self.stream = bool(v["stream"])
@@ -42,11 +44,11 @@ class LocatorNode(ScourNode):
             self.alert_key = signing.load_private(v["alert_key"]) if v["alert_key"] else None
         except (OSError, ValueError) as exc:
             raise ValueError(f"scour_locator.alert_key: {exc}") from None
-        self.gate = TrustGate(identity.Trust(v["trust_dir"]), contract.SENSORS) if v["trust_dir"] else None
+        self.gate = TrustGate(identity.Trust(v["trust_dir"]), self.sensors) if v["trust_dir"] else None
         """--secure: every sensor's host identity is checked against the CA and CRL here."""
         self.unit = "window" if self.stream else "pass"
         """What a decision is called in the log: a pass's window, or a stream's M1 window."""
-        self.feed = StreamFeed(contract.SENSORS, v["stuck_samples"]) if self.stream else None
+        self.feed = StreamFeed(self.sensors, v["stuck_samples"]) if self.stream else None
         """A traffic stream's windows and local estimates (locator_node.stream); None for passes."""
         self.thermometer_max_age_s = v["thermometer_max_age_s"]
         self.readings = ReadingPairs(contract.THERMOMETERS)  # type: ignore[arg-type]
@@ -54,11 +56,11 @@ class LocatorNode(ScourNode):
         if loaded:
             self.get_logger().info(f"baseline loaded from {loaded}")
         self.assembler = PassAssembler(
-            contract.SENSORS, v["window_s"], v["departure_grace_s"], v["stuck_samples"], self.departure_source
+            self.sensors, v["window_s"], v["departure_grace_s"], v["stuck_samples"], self.departure_source
         )
-        self.liveness = Liveness(contract.SENSORS, v["offline_after_s"], time.monotonic())
+        self.liveness = Liveness(self.sensors, v["offline_after_s"], time.monotonic())
         self._subscribe()
-        self.blocks = {s: 0 for s in contract.SENSORS}
+        self.blocks = {s: 0 for s in self.sensors}
         self.last_departure: dict[str, str] = {}
         self.tally = status.Tally()
         self._worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="decide")
@@ -68,7 +70,7 @@ class LocatorNode(ScourNode):
         learn = f"; baseline from {v['baseline_passes']} {'M1 windows' if self.stream else 'passes'}"
         learn = "; baseline loaded" if loaded else learn
         comp = f" and the thermometers ({v['compensation']})" if self.locator.compensation is not None else ""
-        self.get_logger().info(f"listening to {', '.join(contract.SENSORS)}{comp}{learn}")
+        self.get_logger().info(f"listening to {', '.join(self.sensors)}{comp}{learn}")
 
     def _subscribe(self) -> None:
         from scour_msgs.msg import AccelBlock, Departure, ModalEstimate, ModalEstimates, ScourAlert
@@ -76,7 +78,7 @@ class LocatorNode(ScourNode):
         self._ModalEstimate, self._ModalEstimates = ModalEstimate, ModalEstimates
         self._ScourAlert = ScourAlert
         listen = self._listen
-        for s in contract.SENSORS:
+        for s in self.sensors:
             listen(contract.sensor(s), AccelBlock, self.on_block)
             if self.stream:
                 from scour_msgs.msg import Episodes
@@ -416,7 +418,7 @@ class LocatorNode(ScourNode):
             **status.model_values(self.locator),
             **status.compensation_values(self.locator, self.readings),
         }
-        for s in contract.SENSORS:
+        for s in self.sensors:
             rate = self.rate(s, self.blocks[s])
             values |= status.sensor_values(s, self.blocks[s], rate, self.liveness, now, self.last_departure)
             if self.gate is not None:

@@ -16,7 +16,6 @@ from typing import Any
 import yaml
 
 from bridge_model.errors import UserError
-from bridge_model.names import SENSOR_NAMES
 
 
 class ParamError(UserError, ValueError):
@@ -52,6 +51,8 @@ class Param:
         return value
 
 
+BRIDGE_FILE_DOC = "the scenario's bridge file (its sensors and supports); '': the paper's bridge"
+
 COMMON = {
     "stats_file": Param("", "write per-topic message counts here at exit"),
     "use_sim_time": Param(False, "ROS time from /clock"),
@@ -75,7 +76,8 @@ NODES: dict[str, dict[str, Param]] = {
         ),
     },
     "scour_sensor": {
-        "sensor_id": Param("S1", "S1..S4", choices=SENSOR_NAMES),
+        "sensor_id": Param("S1", "this sensor's name in the bridge (the paper's: S1..S4)"),
+        "bridge_file": Param("", BRIDGE_FILE_DOC),
         "snr": Param(10.0, "power SNR against the reference pass (sensor_nodes.noise)", 1e-6, 1e12),
         "seed": Param(
             -1,
@@ -112,6 +114,7 @@ NODES: dict[str, dict[str, Param]] = {
         ),
     },
     "scour_locator": {
+        "bridge_file": Param("", BRIDGE_FILE_DOC),
         "baseline_passes": Param(3, "healthy passes (a stream: M1 windows) that make the baseline", 2),
         "stream": Param(
             False,
@@ -176,6 +179,7 @@ NODES: dict[str, dict[str, Param]] = {
     },
     "scour_record": {
         "bag": Param("", "bag folder to create (must not exist or be empty)", required=True),
+        "bridge_file": Param("", BRIDGE_FILE_DOC),
         "discovery_period_s": Param(0.2, "how often to look for new topics, s", 0.01, 60.0),
         "chunk_size": Param(256 * 1024, "MCAP chunk size, bytes", 1024, 1 << 30),
         "alert_signers": Param(
@@ -188,6 +192,7 @@ NODES: dict[str, dict[str, Param]] = {
     "scour_foxglove": {
         "host": Param("127.0.0.1", "address the Foxglove WebSocket server binds (loopback unless told)"),
         "port": Param(8765, "its port (0: any free one, logged)", 0, 65535),
+        "bridge_file": Param("", BRIDGE_FILE_DOC),
     },
 }
 

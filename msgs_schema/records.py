@@ -15,6 +15,14 @@ from bridge_model.names import ALERT_LOCATIONS, SUPPORT_TITLES
 
 LOCATION_CODE: dict[str, int] = {name: code for code, name in enumerate(ALERT_LOCATIONS)}
 """Alert location name → ScourAlert.location code (the constants LOCATION_* of the message)."""
+SUPPORT_CODE = len(ALERT_LOCATIONS)
+"""ScourAlert.LOCATION_SUPPORT: one support of a bridge file's, not the paper's (its name in supports)."""
+
+
+def location_code(location: str) -> int:
+    """The ScourAlert.location code of a location name (a bridge file's support: LOCATION_SUPPORT)."""
+    return LOCATION_CODE.get(location, SUPPORT_CODE)
+
 
 ALERT_JSON_KEYS: tuple[str, ...] = (
     "pass",
@@ -164,7 +172,7 @@ class Alert:
         msg = msg_type()
         msg.header.stamp = stamp
         msg.pass_id = self.pass_id
-        msg.location = LOCATION_CODE[self.location]
+        msg.location = location_code(self.location)
         msg.supports = list(self.supports)
         msg.modes = list(self.shifts_percent)
         msg.shifts_percent = [float(v) for v in self.shifts_percent.values()]

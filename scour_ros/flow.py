@@ -24,18 +24,19 @@ FLOW_EVERY = 25
 """A consumer reports after taking this many blocks (and on its status timer)."""
 
 
-_SOURCE: dict[str, str] = {
-    name: contract.raw(s).name
-    for s in contract.SENSORS
-    for name in (contract.raw(s).name, contract.sensor(s).name)
-}
+_BLOCK_PREFIXES = (contract.raw("").name, contract.sensor("").name)
+"""/bridge/raw/ and /bridge/sensor/: a sensor's block streams are these followed by its name."""
 
 
 def source_topic(topic: str) -> str | None:
     """The producer's block stream a consumed topic follows: raw and noisy blocks of one sensor
-    come 1:1 from the sim's raw stream (a sensor's injected gap or duplicate moves it by a block).
-    A table built once: the producer asks for every block it publishes."""
-    return _SOURCE.get(topic)
+    (any bridge's sensor names) come 1:1 from the sim's raw stream (a sensor's injected gap or
+    duplicate moves it by a block)."""
+    for prefix in _BLOCK_PREFIXES:
+        name = topic[len(prefix) :] if topic.startswith(prefix) else ""
+        if name and "/" not in name:
+            return contract.raw(name).name
+    return None
 
 
 @dataclass

@@ -176,10 +176,26 @@ def check(kind: str, argv: Sequence[str]) -> tuple[NodeArgs, list[str]]:
     for name, spec in specs.items():
         if spec.required and not given.get(name):
             raise ArgsError(f"{name} is required: {spec.doc} (-p {name}:=…; see {PROGRAMS[kind]} --help)")
+    if kind == "scour_sensor":
+        _check_sensor_of_bridge(given)
     if kind == "scour_sensor" and args.node_name is None and "sensor_id" in given:
         # Four sensors started by hand must not all be called scour_sensor.
         out += ["--ros-args", "-r", f"__node:=scour_sensor_{given['sensor_id']}"]
     return args, out
+
+
+def _check_sensor_of_bridge(given: dict[str, Any]) -> None:
+    """A sensor's name must be one of its bridge's sensors (the bridge file's, else S1–S4)."""
+    from bridge_model.bridge_file import sensor_names
+    from bridge_model.config import ConfigError
+
+    try:
+        names = sensor_names(given.get("bridge_file", ""))
+    except ConfigError as exc:
+        raise ArgsError(f"-p bridge_file: {exc}") from None
+    sensor = given.get("sensor_id", "S1")
+    if sensor not in names:
+        raise ArgsError(f"-p sensor_id = {sensor!r}: choose one of {', '.join(names)} (the bridge's sensors)")
 
 
 def _kind_name(spec: Param) -> str:

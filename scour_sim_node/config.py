@@ -201,31 +201,36 @@ class PassSpec:
 PASS_KEYS: tuple[str, ...] = ("speed_kmh", "road_class", "scour", "seed", "mass_factor", "day", "direction")
 
 
-def parse_scour(raw: Any, where: str) -> ScourState:
-    """A scenario's ``scour: {support: depth_m}`` (absent or empty: none), every bad field named."""
+def parse_scour(raw: Any, where: str, design: BridgeConfig | None = None) -> ScourState | SupportDepths:
+    """A scenario's ``scour: {support: depth_m}`` (absent or empty: none), every bad field named;
+    ``design``: a bridge file's bridge, whose supports the names must be (default the paper's)."""
     raw = raw or {}
+    own = design is not None and design.bridge is not None
+    names = design.bridge.names if design is not None and design.bridge is not None else SUPPORTS
     if not isinstance(raw, Mapping):
-        raise ConfigError(f"{where}.scour: expected a mapping like {{pier: 5.0}}")
-    bad = sorted(set(raw) - set(SUPPORTS))
+        raise ConfigError(f"{where}.scour: expected a mapping like {{{names[len(names) // 2]}: 5.0}}")
+    bad = sorted(set(raw) - set(names), key=str)
     if bad:
-        raise ConfigError(f"{where}.scour.{bad[0]}: unknown support (lhs, pier or rhs)")
+        raise ConfigError(f"{where}.scour.{bad[0]}: unknown support (the bridge's: {', '.join(names)})")
     try:
-        scour = ScourState(**{k: number_field(v, f"{where}.scour.{k}") for k, v in raw.items()})
-        scour.validate_for(BridgeConfig())
+        depths = {k: number_field(v, f"{where}.scour.{k}") for k, v in raw.items()}
+        scour = SupportDepths(depths) if own else ScourState(**depths)
+        scour.validate_for(design if design is not None else BridgeConfig())
     except ConfigError as exc:
         msg = str(exc)
         raise ConfigError(msg if msg.startswith(where) else f"{where}: {msg}") from None
     return scour
 
 
-def parse_pass(p: Any, where: str, default_seed: int) -> PassSpec:
-    """One entry of a scenario's ``passes`` list, every bad field named (``passes[3].speed_kmh``)."""
+def parse_pass(p: Any, where: str, default_seed: int, design: BridgeConfig | None = None) -> PassSpec:
+    """One entry of a scenario's ``passes`` list, every bad field named (``passes[3].speed_kmh``);
+    ``design``: the scenario's bridge file's bridge (None: the paper's)."""
     if not isinstance(p, Mapping):
         raise ConfigError(f"{where}: expected a mapping like {{speed_kmh: 30, road_class: A}}")
     unknown = sorted(set(p) - set(PASS_KEYS))
     if unknown:
         raise ConfigError(f"{where}.{unknown[0]}: unknown key")
-    scour = parse_scour(p.get("scour"), where)
+    scour = parse_scour(p.get("scour"), where, design)
     try:
         return PassSpec(
             speed_kmh=number_field(p.get("speed_kmh", 30.0), f"{where}.speed_kmh"),

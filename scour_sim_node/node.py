@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from bridge_model.config import BridgeConfig, depth_of
+from bridge_model.config import BridgeConfig, ConfigError, depth_of
 from msgs_schema import contract, params
 from scour_ros.flow import FlowGate, read_report
 from scour_ros.node_base import ScourNode
@@ -46,7 +46,9 @@ class ScourSimNode(ScourNode):
         if not path:
             raise ValueError("parameter scenario_file is required")
         self.scenario = World.from_yaml(path)
-        design = BridgeConfig.from_yaml(v["bridge_config"]) if v["bridge_config"] else BridgeConfig()
+        if v["bridge_config"] and self.scenario.design is not None:
+            raise ConfigError("bridge_config: the scenario names a bridge file; give one or the other")
+        design = BridgeConfig.from_yaml(v["bridge_config"]) if v["bridge_config"] else None
         self.bridge = self.scenario.bridge(design)
         self.block_size = v["block_size"]
         self.rtf = v["realtime_factor"]
@@ -54,7 +56,9 @@ class ScourSimNode(ScourNode):
         self.n_raw = v["subscribers_per_raw_topic"]
         self.n_sub = v["subscribers_per_sensor_topic"]
         base = self.scenario.simulation
-        self.sim = SimulationConfig(dt=base.dt, free_vibration_s=base.free_vibration_s + TAIL_S)
+        self.sim = SimulationConfig(
+            dt=base.dt, free_vibration_s=base.free_vibration_s + TAIL_S, sensors=self.scenario.sensors
+        )
         self.sensors = [s.name for s in self.sim.sensors]
 
         from rosgraph_msgs.msg import Clock

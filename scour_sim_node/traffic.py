@@ -168,7 +168,8 @@ def _schedule(raw: Any) -> tuple[ScourChange, ...]:
         where = f"scour_schedule[{i}]"
         if not isinstance(item, Mapping) or set(item) - {"at_s", "scour"} or "at_s" not in item:
             raise ConfigError(f"{where}: expected {{at_s: seconds, scour: {{support: depth_m}}}}")
-        scour = parse_scour(item.get("scour"), where)
+        scour = parse_scour(item.get("scour"), where)  # the paper's bridge: a ScourState
+        assert isinstance(scour, ScourState)
         out.append(ScourChange(number_field(item["at_s"], f"{where}.at_s"), scour))
     return tuple(out)
 

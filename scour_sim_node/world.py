@@ -9,13 +9,21 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from bridge_model.config import BridgeConfig, ConfigError, Factors, int_field, number_field
+from bridge_model.config import (
+    DEFAULT_SENSORS,
+    BridgeConfig,
+    ConfigError,
+    Factors,
+    SensorSpec,
+    int_field,
+    number_field,
+)
 from scour_sim_node.config import PassSpec, SimulationConfig, parse_pass, read_yaml
 from scour_sim_node.site import SiteRun
 from scour_sim_node.traffic import TrafficConfig
 
 WORLD_KEYS: tuple[str, ...] = (
-    "seed", "dt", "free_vibration_s", "passes", "truth", "site", "traffic", "scour_schedule",
+    "seed", "dt", "free_vibration_s", "passes", "truth", "site", "traffic", "scour_schedule", "bridge",
 )  # fmt: skip
 """Scenario keys the simulator reads; every other key belongs to the launcher's side."""
 
@@ -36,10 +44,22 @@ class World:
     traffic: TrafficConfig | None = None
     """A traffic stream instead of passes: then
     ``passes`` is empty and the sim plays one continuous stream."""
+    design: BridgeConfig | None = None
+    """The scenario's ``bridge:`` file's bridge (None: the paper's)."""
+    bridge_file: str = ""
+    """That file's path, resolved against the scenario's folder ("" for the paper's bridge)."""
 
     def bridge(self, design: BridgeConfig | None = None) -> BridgeConfig:
-        """The bridge this world simulates: the design model times the truth factors."""
-        return (design or BridgeConfig()).with_factors(self.truth)
+        """The bridge this world simulates: the design model (``design``, else the scenario's bridge
+        file's, else the paper's) times the truth factors."""
+        return (design or self.design or BridgeConfig()).with_factors(self.truth)
+
+    @property
+    def sensors(self) -> tuple[SensorSpec, ...]:
+        """The sensors the world is measured at: the bridge file's, else the paper's S1–S4."""
+        if self.design is not None and self.design.bridge is not None and self.design.bridge.sensors:
+            return tuple(self.design.bridge.sensors)
+        return DEFAULT_SENSORS
 
     @property
     def simulation(self) -> SimulationConfig:
@@ -52,6 +72,7 @@ class World:
         if not isinstance(data, Mapping):
             raise ConfigError("scenario: expected a mapping with a 'passes' list")
         seed = int_field(data.get("seed", 42), "seed", minimum=0)
+        bridge_file, design = scenario_bridge(data.get("bridge"), base_dir)
         dt = number_field(data.get("dt", 0.001), "dt")
         free = number_field(data.get("free_vibration_s", 32.0), "free_vibration_s")
         truth = Factors.from_dict(data.get("truth") or {}, "truth")
@@ -60,6 +81,8 @@ class World:
                 if data.get(key) is not None:
                     raise ConfigError(f"{key}: a scenario gives either passes or traffic, not both")
             traffic = TrafficConfig.from_dict(data["traffic"], data.get("scour_schedule"))
+            if design is not None:
+                raise ConfigError("bridge: a traffic stream runs on the paper's bridge only (for now)")
             world = cls((), seed, dt, free, truth, None, traffic)
             world.simulation  # noqa: B018 — validates dt and free_vibration_s
             return world
@@ -68,10 +91,12 @@ class World:
         raw_passes = data.get("passes")
         if not isinstance(raw_passes, list) or not raw_passes:
             raise ConfigError("passes: must be a non-empty list of passes (or give traffic:)")
-        passes = tuple(parse_pass(p, f"passes[{i}]", seed + i) for i, p in enumerate(raw_passes))
+        passes = tuple(parse_pass(p, f"passes[{i}]", seed + i, design) for i, p in enumerate(raw_passes))
         site = SiteRun.from_dict(data["site"], base_dir, seed) if data.get("site") is not None else None
+        if site is not None and design is not None:
+            raise ConfigError("bridge: a site's weather runs on the paper's bridge only (for now)")
         _check_days(passes, site)
-        world = cls(passes, seed, dt, free, truth, site)
+        world = cls(passes, seed, dt, free, truth, site, None, design, bridge_file)
         world.simulation  # noqa: B018 — validates dt and free_vibration_s
         if free < 4.0:
             raise ConfigError(f"free_vibration_s = {free}: the locator needs at least 4 s of free vibration")
@@ -91,6 +116,7 @@ class World:
                 "mass_factor": p.mass_factor,
                 "scour": {k: v for k, v in p.scour.as_dict().items() if v},
                 **({"day": p.day} if p.day is not None else {}),
+                **({"direction": p.direction} if p.direction != "left_to_right" else {}),
             }
             for p in self.passes
         ]
@@ -107,6 +133,24 @@ class World:
             "seed": r.seed,
             "thermometers": dataclasses.asdict(r.thermometers),
         }
+
+
+def scenario_bridge(raw: Any, base_dir: Path | None) -> tuple[str, BridgeConfig | None]:
+    """A scenario's ``bridge: FILE`` (relative to the scenario's folder): its resolved path and its
+    bridge; ("", None) when absent (the paper's bridge). ConfigError naming the file otherwise."""
+    if raw is None:
+        return "", None
+    if not isinstance(raw, str) or not raw:
+        raise ConfigError(f"bridge = {raw!r}: must be a bridge file's path (e.g. bridges/three_span.yaml)")
+    from bridge_model.bridge_file import load_bridge
+
+    path = Path(raw)
+    if not path.is_absolute() and base_dir is not None:
+        path = base_dir / path
+    design = load_bridge(path)
+    if design.bridge is None or not design.bridge.sensors:
+        raise ConfigError(f"bridge: {path}: has no sensors (scourwatch design --write proposes them)")
+    return str(path.resolve()), design
 
 
 def _check_days(passes: tuple[PassSpec, ...], site: SiteRun | None) -> None:

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from bridge_model.names import SENSOR_NAMES
+from bridge_model.bridge_file import sensor_names
 from msgs_schema import contract, identity, params
 from msgs_schema.samples import sample_problem
 from scour_ros.node_base import ScourNode
@@ -37,15 +37,26 @@ class SensorNode(ScourNode):
         super().__init__("scour_sensor")
         v = params.declare(self, "scour_sensor")
         self.sensor_id = v["sensor_id"]
+        names = sensor_names(v["bridge_file"])
+        if self.sensor_id not in names:
+            raise params.ParamError(
+                f"scour_sensor.sensor_id = {self.sensor_id!r}: not a sensor of the bridge"
+                f" (its sensors: {', '.join(names)})"
+            )
         try:
             self.spec = SensorSpec(**{k: v[k] for k in SENSOR_KEYS})
         except ValueError as exc:
             raise params.ParamError(f"scour_sensor.{exc}") from None
-        seed = v["seed"] if v["seed"] >= 0 else SENSOR_NAMES.index(self.sensor_id)
+        seed = v["seed"] if v["seed"] >= 0 else names.index(self.sensor_id)
         if self.spec.noise_density_ug > 0:
             self.noise = SensorNoise(self.spec, seed)
             what = f"{self.spec.noise_density_ug:g} µg/√Hz"
         else:
+            if not v["reference_power"] and self.sensor_id not in REFERENCE_POWER_M2S4:
+                raise params.ParamError(
+                    f"scour_sensor.snr: {self.sensor_id} has no reference pass to set an SNR against"
+                    " (give noise_density_ug, µg/√Hz, or reference_power)"
+                )
             power = v["reference_power"] or REFERENCE_POWER_M2S4[self.sensor_id]
             self.noise = SensorNoise(self.spec, seed, noise_sigma(v["snr"], power))
             what = f"SNR {v['snr']:g}"

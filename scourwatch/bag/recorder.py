@@ -16,6 +16,7 @@ from typing import Any
 
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
+from bridge_model.bridge_file import sensor_names
 from msgs_schema import contract, params, signing
 from scour_ros.node_base import ScourNode
 from scour_ros.runtime import spin_node
@@ -40,7 +41,7 @@ class Recorder(ScourNode):
         self._update_flags()
         self.subs: dict[str, Any] = {}
         self.failed: str | None = None
-        for t in contract.all_topics():
+        for t in contract.all_topics(sensor_names(v["bridge_file"])):
             if not t.recorded:
                 continue
             self._subscribe(t.name, t.type, t.qos)

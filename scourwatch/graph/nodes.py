@@ -160,20 +160,26 @@ def node_commands(
     # re-serves the latched topics, while a sensor holding its output for it made the locator take
     # the sensor for lost.
     readers = 1 + (bag is not None)
+    # Every node that reads the sensors' topics learns the bridge's sensors from its file.
+    bridge = {"bridge_file": scenario.bridge_file} if scenario.bridge_file else {}
     if foxglove is not None:
         host, port = foxglove
         out.append(
             (
                 "scour_foxglove",
-                _entry_point("scour-foxglove") + ros("scour_foxglove", {"host": host, "port": port}),
+                _entry_point("scour-foxglove")
+                + ros("scour_foxglove", {"host": host, "port": port, **bridge}),
             )
         )
     if bag is not None:
         out.append(
-            ("scour_record", _entry_point("scour-record") + ros("scour_record", {"bag": bag.resolve()}))
+            (
+                "scour_record",
+                _entry_point("scour-record") + ros("scour_record", {"bag": bag.resolve(), **bridge}),
+            )
         )
     if replay is not None:
-        raw = [contract.raw(s).name for s in contract.SENSORS]
+        raw = [contract.raw(s).name for s in scenario.sensor_names]
         if scenario.axle_detector is not None:
             raw.append(contract.AXLE_CROSSINGS.name)
         if scenario.world.site is not None:  # the thermometers are the world's too
@@ -205,10 +211,11 @@ def _sensor_params(scenario: Scenario, readers: int) -> dict[str, dict[str, Any]
     """Each sensor node's parameters: its accelerometer, seed, noise reference, faults."""
     power = None if scenario.noise_in_density else _reference_power(scenario.dt)
     out = {}
-    for k, s in enumerate(contract.SENSORS):
+    for k, s in enumerate(scenario.sensor_names):
         spec = scenario.sensors[s]
         params: dict[str, Any] = {
             "sensor_id": s,
+            **({"bridge_file": scenario.bridge_file} if scenario.bridge_file else {}),
             "seed": scenario.seed * 100 + k,
             "subscribers": readers,
             **{key: float(getattr(spec, key)) for key in SENSOR_KEYS if key != "adc_bits"},
@@ -228,6 +235,8 @@ def _locator_params(scenario: Scenario, params_file: Path | None) -> dict[str, A
     """The locator's parameters the scenario's kind asks for (a stream, the axle detector, a site),
     the params file's own choices kept."""
     locator: dict[str, Any] = {"baseline_passes": scenario.baseline_passes}
+    if scenario.bridge_file:
+        locator["bridge_file"] = scenario.bridge_file
     defaults: dict[str, Any] = {}  # what the scenario's kind asks of the locator, unless the params file says
     if scenario.stream:
         locator["stream"] = True

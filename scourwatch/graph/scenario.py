@@ -33,7 +33,9 @@ SCENARIO_KEYS: tuple[str, ...] = (
 )
 
 
-def _faults_field(raw: Any, n_passes: int) -> dict[str, tuple[dict[str, Any], ...]]:
+def _faults_field(
+    raw: Any, n_passes: int, names: tuple[str, ...] = SENSOR_NAMES
+) -> dict[str, tuple[dict[str, Any], ...]]:
     """``faults: [{sensor: S2, kind: gap, pass: 3, at_s: 10, duration_s: 1}, …]`` checked field by field."""
     if not isinstance(raw, list):
         raise ConfigError("faults: must be a list like [{sensor: S2, kind: gap, pass: 3}]")
@@ -46,8 +48,8 @@ def _faults_field(raw: Any, n_passes: int) -> dict[str, tuple[dict[str, Any], ..
         if unknown:
             raise ConfigError(f"{where}.{unknown[0]}: unknown key")
         sensor = f.get("sensor")
-        if sensor not in SENSOR_NAMES:
-            raise ConfigError(f"{where}.sensor = {sensor!r}: must be one of {', '.join(SENSOR_NAMES)}")
+        if sensor not in names:
+            raise ConfigError(f"{where}.sensor = {sensor!r}: must be one of {', '.join(names)}")
         pass_id = int_field(f.get("pass", 0), f"{where}.pass", minimum=0)
         if pass_id >= n_passes:
             raise ConfigError(f"{where}.pass = {pass_id}: the scenario has passes 0–{n_passes - 1}")
@@ -61,47 +63,47 @@ def _faults_field(raw: Any, n_passes: int) -> dict[str, tuple[dict[str, Any], ..
     return {s: tuple(v) for s, v in out.items()}
 
 
-def _snr_field(raw: Any) -> dict[str, float]:
+def _snr_field(raw: Any, names: tuple[str, ...] = SENSOR_NAMES) -> dict[str, float]:
     """One power SNR for every sensor, or a mapping per sensor (missing sensors: 10)."""
     if isinstance(raw, Mapping):
-        bad = sorted(set(raw) - set(SENSOR_NAMES))
+        bad = sorted(set(raw) - set(names))
         if bad:
-            raise ConfigError(f"snr.{bad[0]}: unknown sensor (known: {', '.join(SENSOR_NAMES)})")
-        snr = {s: number_field(raw.get(s, 10.0), f"snr.{s}") for s in SENSOR_NAMES}
+            raise ConfigError(f"snr.{bad[0]}: unknown sensor (known: {', '.join(names)})")
+        snr = {s: number_field(raw.get(s, 10.0), f"snr.{s}") for s in names}
     else:
         value = number_field(raw, "snr")
-        snr = {s: value for s in SENSOR_NAMES}
+        snr = {s: value for s in names}
     for s, v in snr.items():
         if not 0.1 <= v <= 1e6:
             raise ConfigError(f"snr.{s} = {v}: must be between 0.1 and 1e6 (a power ratio)")
     return snr
 
 
-def _per_sensor(raw: Any, key: str, need_all: bool = False) -> dict[str, float]:
+def _per_sensor(raw: Any, key: str, names: tuple[str, ...], need_all: bool = False) -> dict[str, float]:
     """One number for every sensor, or a mapping per sensor (``need_all``: naming every sensor)."""
     if isinstance(raw, Mapping):
-        bad = sorted(set(raw) - set(SENSOR_NAMES))
+        bad = sorted(set(raw) - set(names))
         if bad:
-            raise ConfigError(f"{key}.{bad[0]}: unknown sensor (known: {', '.join(SENSOR_NAMES)})")
-        missing = [s for s in SENSOR_NAMES if s not in raw]
+            raise ConfigError(f"{key}.{bad[0]}: unknown sensor (known: {', '.join(names)})")
+        missing = [s for s in names if s not in raw]
         if need_all and missing:
             raise ConfigError(f"{key}.{missing[0]}: missing (give every sensor, or one number for all)")
-        return {s: number_field(raw[s], f"{key}.{s}") for s in SENSOR_NAMES if s in raw}
+        return {s: number_field(raw[s], f"{key}.{s}") for s in names if s in raw}
     value = number_field(raw, key)
-    return {s: value for s in SENSOR_NAMES}
+    return {s: value for s in names}
 
 
-def _sensor_specs(data: Mapping[str, Any]) -> dict[str, SensorSpec]:
+def _sensor_specs(data: Mapping[str, Any], names: tuple[str, ...] = SENSOR_NAMES) -> dict[str, SensorSpec]:
     """Each sensor's accelerometer (sensor_nodes.physics), checked field by field."""
     if "snr" in data and "noise_density_ug" in data:
         raise ConfigError("snr and noise_density_ug: give one of them (an SNR or a noise density in µg/√Hz)")
-    values: dict[str, dict[str, Any]] = {s: {} for s in SENSOR_NAMES}
+    values: dict[str, dict[str, Any]] = {s: {} for s in names}
     for key in SENSOR_KEYS:
         if key in data:
-            for s, value in _per_sensor(data[key], key, need_all=key == "noise_density_ug").items():
+            for s, value in _per_sensor(data[key], key, names, need_all=key == "noise_density_ug").items():
                 values[s][key] = value
     out = {}
-    for s in SENSOR_NAMES:
+    for s in names:
         v = values[s]
         if "noise_density_ug" in v and v["noise_density_ug"] <= 0:
             raise ConfigError(f"noise_density_ug.{s} = {v['noise_density_ug']:g}: must be positive, µg/√Hz")
@@ -170,6 +172,16 @@ class Scenario:
         return self.world.passes
 
     @property
+    def sensor_names(self) -> tuple[str, ...]:
+        """The bridge's sensors (its file's, else the paper's S1–S4), left to right as listed."""
+        return tuple(s.name for s in self.world.sensors)
+
+    @property
+    def bridge_file(self) -> str:
+        """The scenario's bridge file, resolved ("": the paper's bridge)."""
+        return self.world.bridge_file
+
+    @property
     def stream(self) -> bool:
         """A traffic stream (no passes): the graph finds its own windows."""
         return self.world.traffic is not None
@@ -207,8 +219,9 @@ class Scenario:
             raise ConfigError(
                 f"{unknown[0]}: unknown scenario key (known: {', '.join(sorted(SCENARIO_KEYS))})"
             )
-        snr = _snr_field(data.get("snr", 10.0))
         world = World.from_scenario(data, base_dir)
+        names = tuple(s.name for s in world.sensors)
+        snr = _snr_field(data.get("snr", 10.0), names)
         if world.traffic is not None:
             if "baseline_passes" in data:
                 raise ConfigError("baseline_passes: a traffic scenario counts baseline_windows (M1 windows)")
@@ -221,12 +234,19 @@ class Scenario:
                     "baseline_windows: only a traffic scenario has windows (passes: baseline_passes)"
                 )
             baseline = int_field(data.get("baseline_passes", 3), "baseline_passes", minimum=2)
-        faults = _faults_field(data.get("faults") or [], len(world.passes))
-        return cls(world, snr, baseline, faults, _sensor_specs(data), _axle_field(data.get("axle_detector")))
+        if world.design is not None and "noise_density_ug" not in data:
+            raise ConfigError(
+                "noise_density_ug: a bridge file's sensors need a noise density, µg/√Hz (an snr is"
+                " set against the paper's bridge's reference passes)"
+            )
+        faults = _faults_field(data.get("faults") or [], len(world.passes), names)
+        axles = _axle_field(data.get("axle_detector"))
+        return cls(world, snr, baseline, faults, _sensor_specs(data, names), axles)
 
     def to_dict(self) -> dict[str, Any]:
         truth = self.world.truth.as_dict()
         return {
+            **({"bridge": self.world.bridge_file} if self.world.bridge_file else {}),
             **({"truth": truth} if self.world.truth != type(self.world.truth)() else {}),
             "seed": self.seed,
             "dt": self.dt,

@@ -22,7 +22,7 @@ from typing import Any
 import yaml
 
 from msgs_schema import contract, signing
-from msgs_schema.records import LOCATION_CODE
+from msgs_schema.records import LOCATION_CODE, SUPPORT_CODE
 from scour_ros.runtime import localhost_defaults
 
 
@@ -57,7 +57,8 @@ def alert_plain(msg: Any, arrays: bool = True) -> dict[str, Any]:
     for k, v in to_plain(msg, arrays).items():
         out[k] = v
         if k == "location":
-            out["location_name"] = names.get(int(v), "unknown")
+            one = list(msg.supports)[:1] if int(v) == SUPPORT_CODE else ["unknown"]
+            out["location_name"] = names.get(int(v), one[0] if one else "unknown")
     out["signature"] = bytes(msg.signature).hex()
     return out
 

@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from bridge_model.bridge_file import sensor_names
 from msgs_schema import contract, params
 from scour_ros.node_base import ScourNode
 from scour_ros.runtime import qos_profile, spin_node
@@ -41,9 +42,9 @@ SPECTRUM_SCHEMA = {
 }
 
 
-def bridged_topics() -> list[contract.Topic]:
+def bridged_topics(sensors: tuple[str, ...] = contract.SENSORS) -> list[contract.Topic]:
     """What Foxglove is offered: every topic the recorder keeps (not the flow control traffic)."""
-    return [t for t in contract.all_topics() if t.recorded]
+    return [t for t in contract.all_topics(sensors) if t.recorded]
 
 
 class FoxgloveBridge(ScourNode):
@@ -52,8 +53,9 @@ class FoxgloveBridge(ScourNode):
         v = params.declare(self, "scour_foxglove")
         import foxglove
 
+        self.sensors = sensor_names(v["bridge_file"])
         self.latched: dict[str, list[bytes]] = {
-            t.name: [] for t in bridged_topics() if t.qos.durability == "transient_local"
+            t.name: [] for t in bridged_topics(self.sensors) if t.qos.durability == "transient_local"
         }
         """The last messages of each transient-local topic (alerts, departures, truth, diagnostics):
         Foxglove channels do not latch, so the first client to subscribe gets them again."""
@@ -75,7 +77,7 @@ class FoxgloveBridge(ScourNode):
         )
         self.channels: dict[str, Any] = {}
         self.forwarded = 0
-        for t in bridged_topics():
+        for t in bridged_topics(self.sensors):
             schema = foxglove.Schema(name=t.type, encoding="ros2msg", data=full_definition(t.type).encode())
             self.channels[t.name] = foxglove.Channel(t.name, schema=schema, message_encoding="cdr")
             self.create_subscription(
@@ -85,10 +87,10 @@ class FoxgloveBridge(ScourNode):
 
         self._deserialize = deserialize_message
         self._AccelBlock = contract.message_type(contract.sensor("S1").type)
-        self.recent: dict[str, list[NDArray[np.float64]]] = {s: [] for s in contract.SENSORS}
+        self.recent: dict[str, list[NDArray[np.float64]]] = {s: [] for s in self.sensors}
         self.fs: dict[str, float] = {}
         self.spectra = {
-            s: foxglove.Channel(f"/foxglove/spectrum/{s}", schema=SPECTRUM_SCHEMA) for s in contract.SENSORS
+            s: foxglove.Channel(f"/foxglove/spectrum/{s}", schema=SPECTRUM_SCHEMA) for s in self.sensors
         }
         self.create_timer(1.0, self._log_spectra)
         self.get_logger().info(
@@ -98,7 +100,7 @@ class FoxgloveBridge(ScourNode):
 
     def _forwarder(self, topic: str) -> Callable[[bytes], None]:
         channel = self.channels[topic]
-        sensor = next((s for s in contract.SENSORS if topic == contract.sensor(s).name), None)
+        sensor = next((s for s in self.sensors if topic == contract.sensor(s).name), None)
 
         latched = self.latched.get(topic)
 

@@ -10,6 +10,9 @@ import pytest
 
 from msgs_schema.params import NODES, ParamError
 from scour_ros.node_args import PROGRAMS, ArgsError, check, help_text, parse
+from tests.support.paths import ROOT
+
+THREE_SPAN = ROOT / "bridges" / "three_span_instrumented.yaml"
 
 MODULES = {
     "scour_sim": "scour_sim_node.node",
@@ -29,7 +32,8 @@ def test_help_lists_every_parameter_of_the_table_with_type_and_default(kind):
 
 def test_sensor_help_states_the_range_and_choices():
     text = help_text("scour_sensor")
-    assert "sensor_id (string, default 'S1', one of S1/S2/S3/S4)" in text
+    assert "sensor_id (string, default 'S1')" in text and "the paper's: S1..S4" in text
+    assert "bridge_file (string, default '')" in text  # a bridge file's sensors are its own
     assert "snr (double, default 10.0, 1e-06 ≤ snr ≤ 1e+12)" in text
 
 
@@ -39,6 +43,16 @@ def test_sensor_help_states_the_range_and_choices():
         ("scour_sensor", ["--ros-args", "-p", "sensorid:=S2"], "-p sensorid: unknown parameter of"),
         ("scour_sensor", ["--ros-args", "-p", "snr:=loud"], "-p snr = 'loud': must be a number"),
         ("scour_sensor", ["--ros-args", "-p", "sensor_id:=S9"], "choose one of S1, S2, S3, S4"),
+        (
+            "scour_sensor",
+            ["--ros-args", "-p", "sensor_id:=S6", "-p", f"bridge_file:={THREE_SPAN}"],
+            "choose one of S1, S2, S3, S4, S5 (the bridge's sensors)",
+        ),
+        (
+            "scour_sensor",
+            ["--ros-args", "-p", "bridge_file:=/no/b.yaml"],
+            "-p bridge_file: /no/b.yaml: cannot read",
+        ),
         ("scour_sensor", ["--ros-args", "--params-file", "/nonexistent/p.yaml"], "no such file"),
         ("scour_sim", [], "scenario_file is required"),
         ("scour_record", ["--ros-args", "-p", "bag:="], "bag is required"),
@@ -50,6 +64,11 @@ def test_bad_command_lines_are_named(kind, argv, message):
     with pytest.raises((ArgsError, ParamError), match=None) as exc:
         check(kind, argv)
     assert message in str(exc.value)
+
+
+def test_a_bridge_files_own_sensor_is_taken():
+    _, argv = check("scour_sensor", ["--ros-args", "-p", "sensor_id:=S5", "-p", f"bridge_file:={THREE_SPAN}"])
+    assert argv[-1] == "__node:=scour_sensor_S5"
 
 
 def test_an_integer_for_a_double_is_handed_to_rcl_as_a_double_and_a_sensor_named_by_its_id():

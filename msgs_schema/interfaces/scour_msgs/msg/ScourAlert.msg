@@ -7,10 +7,12 @@ uint8 LOCATION_SEVERAL=4
 # Scour (the alarm modes moved), but the data cannot tell which support: `supports` is empty and
 # `candidates` holds the sets it is between
 uint8 LOCATION_UNDETERMINED=5
+# One support of a bridge file's that is not one of the paper's three: its name is in `supports`
+uint8 LOCATION_SUPPORT=6
 std_msgs/Header header
 uint32 pass_id
 uint8 location
-# lhs, pier, rhs: every support that moved
+# Every support that moved, by its name (the paper's: lhs, pier, rhs; a bridge file's own)
 string[] supports
 # Modes and their shifts from the baseline (%), same order
 string[] modes
