@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import faulthandler
 import os
+import re
 import signal
+import subprocess
 import sys
-import threading
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -30,8 +31,27 @@ TEARDOWN_S = 4.0
 """Once a node's own goodbye is done (``on_shutdown``: its last messages acknowledged), the
 middleware's teardown gets this long. rclpy's ``destroy_node`` was seen to hang for ever in
 ``destroy_when_not_in_use`` (the DDS participant's deletion; 2 starts in ~150, the sim's and a
-sensor's): past this the node writes every thread's stack into its log and leaves with its own
-exit code, instead of being killed by the launcher with nothing said."""
+sensor's), holding the GIL, so no Python thread can act then: past this faulthandler's C watchdog
+writes every thread's stack into the log and a watchdog process ends the node, saying the exit
+code the node meant (``TEARDOWN_LEFT``, read back by ``teardown_code``), instead of the launcher
+killing it with nothing said."""
+
+TEARDOWN_LEFT = "exit: the middleware's teardown did not return in"
+"""The start of the line the teardown watchdog writes before it ends a hung node."""
+
+_WATCHDOG = """
+import os, signal, sys, time
+pid, limit, code, left = int(sys.argv[1]), float(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
+deadline = time.monotonic() + limit
+while time.monotonic() < deadline:
+    time.sleep(0.05)
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        sys.exit(0)
+print(f"{left} {limit:g} s; leaving without it (exit code {code}; stacks above)", file=sys.stderr, flush=True)
+os.kill(pid, signal.SIGKILL)
+"""
 
 BLAS_THREAD_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 """One BLAS thread per node process: each node is one pipeline, seven of them share the machine's
@@ -194,27 +214,31 @@ def _teardown(rclpy: Any, node: Any) -> None:
 
 
 def bounded_teardown(teardown: Callable[[], None], code: int, limit_s: float = TEARDOWN_S) -> None:
-    """Run ``teardown``; if it has not returned within ``limit_s``, say so and where it hangs (every
-    thread's stack) on stderr and end the process with ``code`` (``TEARDOWN_S``)."""
-
-    def leave() -> None:
-        print(
-            f"exit: the middleware's teardown did not return in {limit_s:g} s; leaving without it"
-            " (stacks below)",
-            file=sys.stderr,
-            flush=True,
-        )
-        faulthandler.dump_traceback(all_threads=True)
-        sys.stderr.flush()
-        os._exit(code)
-
-    watchdog = threading.Timer(limit_s, leave)
-    watchdog.daemon = True
-    watchdog.start()
+    """Run ``teardown``; if it has not returned within ``limit_s``, every thread's stack goes to
+    stderr (faulthandler's C thread needs no GIL) and a watchdog process ends this one, writing the
+    ``TEARDOWN_LEFT`` line with ``code`` first (``teardown_code`` reads it back from the log)."""
+    faulthandler.dump_traceback_later(limit_s)
+    argv = [str(os.getpid()), f"{limit_s + 0.3:g}", str(code), TEARDOWN_LEFT]
+    watchdog = subprocess.Popen(
+        [sys.executable, "-I", "-S", "-c", _WATCHDOG, *argv],
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.DEVNULL,
+    )
     try:
         teardown()
     finally:
-        watchdog.cancel()
+        watchdog.kill()
+        watchdog.wait()
+        faulthandler.cancel_dump_traceback_later()
+
+
+def teardown_code(returncode: int | None, log_tail: str) -> int | None:
+    """A node's exit status as the node meant it: killed by its own teardown watchdog (SIGKILL after
+    the ``TEARDOWN_LEFT`` line), the code that line names; otherwise the status itself."""
+    if returncode != -signal.SIGKILL:
+        return returncode
+    found = re.findall(re.escape(TEARDOWN_LEFT) + r".*\(exit code (-?\d+);", log_tail)
+    return int(found[-1]) if found else returncode
 
 
 def diagnostic_array(node: Any, level: int, message: str, values: dict[str, Any]) -> Any:

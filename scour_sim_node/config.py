@@ -205,8 +205,8 @@ def parse_scour(raw: Any, where: str, design: BridgeConfig | None = None) -> Sco
     """A scenario's ``scour: {support: depth_m}`` (absent or empty: none), every bad field named;
     ``design``: a bridge file's bridge, whose supports the names must be (default the paper's)."""
     raw = raw or {}
-    own = design is not None and design.bridge is not None
-    names = design.bridge.names if design is not None and design.bridge is not None else SUPPORTS
+    layout = design.bridge if design is not None else None
+    names = layout.names if layout is not None else SUPPORTS
     if not isinstance(raw, Mapping):
         raise ConfigError(f"{where}.scour: expected a mapping like {{{names[len(names) // 2]}: 5.0}}")
     bad = sorted(set(raw) - set(names), key=str)
@@ -214,7 +214,7 @@ def parse_scour(raw: Any, where: str, design: BridgeConfig | None = None) -> Sco
         raise ConfigError(f"{where}.scour.{bad[0]}: unknown support (the bridge's: {', '.join(names)})")
     try:
         depths = {k: number_field(v, f"{where}.scour.{k}") for k, v in raw.items()}
-        scour = SupportDepths(depths) if own else ScourState(**depths)
+        scour = SupportDepths(depths) if layout is not None else ScourState(**depths)
         scour.validate_for(design if design is not None else BridgeConfig())
     except ConfigError as exc:
         msg = str(exc)

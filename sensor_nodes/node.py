@@ -37,29 +37,7 @@ class SensorNode(ScourNode):
         super().__init__("scour_sensor")
         v = params.declare(self, "scour_sensor")
         self.sensor_id = v["sensor_id"]
-        names = sensor_names(v["bridge_file"])
-        if self.sensor_id not in names:
-            raise params.ParamError(
-                f"scour_sensor.sensor_id = {self.sensor_id!r}: not a sensor of the bridge"
-                f" (its sensors: {', '.join(names)})"
-            )
-        try:
-            self.spec = SensorSpec(**{k: v[k] for k in SENSOR_KEYS})
-        except ValueError as exc:
-            raise params.ParamError(f"scour_sensor.{exc}") from None
-        seed = v["seed"] if v["seed"] >= 0 else names.index(self.sensor_id)
-        if self.spec.noise_density_ug > 0:
-            self.noise = SensorNoise(self.spec, seed)
-            what = f"{self.spec.noise_density_ug:g} µg/√Hz"
-        else:
-            if not v["reference_power"] and self.sensor_id not in REFERENCE_POWER_M2S4:
-                raise params.ParamError(
-                    f"scour_sensor.snr: {self.sensor_id} has no reference pass to set an SNR against"
-                    " (give noise_density_ug, µg/√Hz, or reference_power)"
-                )
-            power = v["reference_power"] or REFERENCE_POWER_M2S4[self.sensor_id]
-            self.noise = SensorNoise(self.spec, seed, noise_sigma(v["snr"], power))
-            what = f"SNR {v['snr']:g}"
+        what = self._make_noise(v)
         self.sigma = self.noise.sigma
         self.clocks: dict[int, SampleClock] = {}
         self.faults = parse_faults(v["faults"])
@@ -114,6 +92,34 @@ class SensorNode(ScourNode):
             + ", ".join(e for e in extra if e)
         )
         self.on_timer()  # a first status at once (latched): a restarted sensor says so before data flows
+
+    def _make_noise(self, v: dict[str, Any]) -> str:
+        """This sensor's accelerometer and noise (by density, else by an SNR against its reference
+        pass), after checking it is one of its bridge's sensors; what the noise is, for the log."""
+        names = sensor_names(v["bridge_file"])
+        if self.sensor_id not in names:
+            raise params.ParamError(
+                f"scour_sensor.sensor_id = {self.sensor_id!r}: not a sensor of the bridge"
+                f" (its sensors: {', '.join(names)})"
+            )
+        try:
+            self.spec = SensorSpec(**{k: v[k] for k in SENSOR_KEYS})
+        except ValueError as exc:
+            raise params.ParamError(f"scour_sensor.{exc}") from None
+        seed = v["seed"] if v["seed"] >= 0 else names.index(self.sensor_id)
+        if self.spec.noise_density_ug > 0:
+            self.noise = SensorNoise(self.spec, seed)
+            what = f"{self.spec.noise_density_ug:g} µg/√Hz"
+        else:
+            if not v["reference_power"] and self.sensor_id not in REFERENCE_POWER_M2S4:
+                raise params.ParamError(
+                    f"scour_sensor.snr: {self.sensor_id} has no reference pass to set an SNR against"
+                    " (give noise_density_ug, µg/√Hz, or reference_power)"
+                )
+            power = v["reference_power"] or REFERENCE_POWER_M2S4[self.sensor_id]
+            self.noise = SensorNoise(self.spec, seed, noise_sigma(v["snr"], power))
+            what = f"SNR {v['snr']:g}"
+        return what
 
     def _sample(self, msg: Any) -> tuple[int, np.ndarray] | None:
         """The world's block as this sensor samples it: (its first index, its samples, noise,

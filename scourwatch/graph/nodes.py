@@ -6,6 +6,7 @@ from __future__ import annotations
 import os
 import shlex
 import shutil
+import signal
 import subprocess
 import sys
 from dataclasses import dataclass, field
@@ -15,7 +16,7 @@ from typing import Any
 from locator_node.compensate import SITE_COMPENSATION, SITE_FALSE_ALARM_RATE, SITE_PERSIST
 from locator_node.stream import STREAM_FALSE_ALARM_RATE, STREAM_PERSIST
 from msgs_schema import contract
-from scour_ros.runtime import localhost_defaults
+from scour_ros.runtime import localhost_defaults, teardown_code
 from scour_sim_node.config import SimulationConfig
 from scourwatch.graph.scenario import Scenario
 from scourwatch.security.placement import (
@@ -76,7 +77,10 @@ class NodeProcess:
 
     @property
     def returncode(self) -> int | None:
-        return None if self.proc is None else self.proc.poll()
+        """The exit status the node meant: one its own teardown watchdog ended after the node's work
+        was done reads as the code it named (``scour_ros.runtime.teardown_code``)."""
+        rc = None if self.proc is None else self.proc.poll()
+        return teardown_code(rc, self.tail(3)) if rc == -signal.SIGKILL else rc
 
     def tail(self, n: int = 8) -> str:
         try:
