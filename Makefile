@@ -9,7 +9,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export ROS_DOMAIN_ID ?= 42
 export MPLBACKEND ?= Agg
 
-.PHONY: install test test-net test-load test-colcon test-traffic test-startup test-startup-plain demo lint bench design bridge-trial study soak soak-sweep sample-bag clean
+.PHONY: install test test-net test-load test-colcon test-field test-traffic test-startup test-startup-plain demo lint bench design bridge-trial study soak soak-sweep sample-bag clean
 
 install: $(STAMP)
 	@$(PY) -m scour_ros.build_interfaces
@@ -18,7 +18,7 @@ install: $(STAMP)
 $(STAMP): pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test,ros,study,cluster]'
+	$(PY) -m pip install --quiet -e '.[test,ros,study,cluster,import]'
 	@rm -f $(VENV)/.installed-*
 	@touch $@
 
@@ -44,6 +44,10 @@ test-startup: install
 	$(PY) -m pytest -q -m startup tests/graph/test_startup.py
 test-startup-plain: install
 	$(PY) -m pytest -q -m "startup and not startup_secure" tests/graph/test_startup.py
+
+# Field data in: each importer (CSV, miniSEED, UFF 58, TDMS) at 1 kHz and 200 Hz, located through the graph.
+test-field: install
+	$(PY) -m pytest -q -m field tests/graph/test_locate_graph.py
 
 test-colcon: install
 	$(PY) -m pytest -q -m colcon tests/graph/test_colcon.py

@@ -78,6 +78,13 @@ NODES: dict[str, dict[str, Param]] = {
     "scour_sensor": {
         "sensor_id": Param("S1", "this sensor's name in the bridge (the paper's: S1..S4)"),
         "bridge_file": Param("", BRIDGE_FILE_DOC),
+        "input": Param(
+            "sim",
+            "what the raw topic carries: sim (the simulator's noiseless world: this node adds the"
+            " accelerometer's noise, range and ADC) or recorded (a real recording, `scourwatch import`:"
+            " its samples pass as they are)",
+            choices=("sim", "recorded"),
+        ),
         "snr": Param(10.0, "power SNR against the reference pass (sensor_nodes.noise)", 1e-6, 1e12),
         "seed": Param(
             -1,

@@ -37,6 +37,7 @@ class SensorNode(ScourNode):
         super().__init__("scour_sensor")
         v = params.declare(self, "scour_sensor")
         self.sensor_id = v["sensor_id"]
+        self.recorded = v["input"] == "recorded"
         what = self._make_noise(v)
         self.sigma = self.noise.sigma
         self.clocks: dict[int, SampleClock] = {}
@@ -87,10 +88,8 @@ class SensorNode(ScourNode):
             f"clock {spec.clock_ppm:+g} ppm" if spec.clock_ppm else "",
             f"{spec.sample_rate_hz:g} Hz",
         ]
-        self.get_logger().info(
-            f"{self.sensor_id}: {what} → white noise σ {self.sigma:.3e} m/s²; "
-            + ", ".join(e for e in extra if e)
-        )
+        added = "" if self.recorded else f" → white noise σ {self.sigma:.3e} m/s²"
+        self.get_logger().info(f"{self.sensor_id}: {what}{added}; " + ", ".join(e for e in extra if e))
         self.on_timer()  # a first status at once (latched): a restarted sensor says so before data flows
 
     def _make_noise(self, v: dict[str, Any]) -> str:
@@ -106,6 +105,15 @@ class SensorNode(ScourNode):
             self.spec = SensorSpec(**{k: v[k] for k in SENSOR_KEYS})
         except ValueError as exc:
             raise params.ParamError(f"scour_sensor.{exc}") from None
+        if self.recorded:  # real samples: their own noise, range and ADC are in them already
+            added = [k for k in SENSOR_KEYS if k != "sample_rate_hz" and v[k] != getattr(SensorSpec(), k)]
+            if added:
+                raise params.ParamError(
+                    f"scour_sensor.{added[0]}: a recorded input's accelerometer is the real one"
+                    " (only sample_rate_hz applies)"
+                )
+            self.noise = SensorNoise(self.spec, 0, 0.0)
+            return "a recording (no noise added)"
         seed = v["seed"] if v["seed"] >= 0 else names.index(self.sensor_id)
         if self.spec.noise_density_ug > 0:
             self.noise = SensorNoise(self.spec, seed)

@@ -129,7 +129,7 @@ def test_the_rules_can_fail() -> None:
         src.unlink()
 
 
-ROOMS = ("graph", "security", "studies", "live", "bag", "design")
+ROOMS = ("graph", "security", "studies", "live", "bag", "design", "recordings")
 """``scourwatch``'s rooms; ``scourwatch.cli`` is the door that ties them together."""
 
 

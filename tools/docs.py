@@ -158,7 +158,8 @@ def bench_block() -> str:
 LAYOUT_PACKAGES = (
     "bridge_model", "bridge_model/fem", "scour_sim_node", "sensor_nodes", "locator_node", "msgs_schema",
     "scour_ros", "scourwatch", "scourwatch/cli", "scourwatch/graph", "scourwatch/security",
-    "scourwatch/studies", "scourwatch/design", "scourwatch/live", "scourwatch/bag", "bench", "tools",
+    "scourwatch/studies", "scourwatch/design", "scourwatch/live", "scourwatch/bag", "scourwatch/recordings",
+    "bench", "tools",
 )  # fmt: skip
 
 
@@ -175,14 +176,15 @@ def layout_block() -> str:
     """The repository's layout: each package's purpose (its docstring) and its modules."""
     import textwrap
 
-    root, pad = README.parent, " " * 21
+    width = max(len(p) for p in LAYOUT_PACKAGES) + 2
+    root, pad = README.parent, " " * width
     out = ["```"]
     for pkg in LAYOUT_PACKAGES:
         d = root / pkg
         mods = sorted(p.name for p in d.glob("*.py") if p.name not in ("__init__.py", "__main__.py"))
         init = d / "__init__.py" if (d / "__init__.py").exists() else d / mods[0]
         what = _summary(init).replace("``", "")
-        out += textwrap.wrap(what, 110, initial_indent=f"{pkg + '/':<21}", subsequent_indent=pad)
+        out += textwrap.wrap(what, 110, initial_indent=f"{pkg + '/':<{width}}", subsequent_indent=pad)
         out += textwrap.wrap(" · ".join(mods), 110, initial_indent=pad, subsequent_indent=pad)
     out.append("```")
     return "\n".join(out)

@@ -19,7 +19,6 @@ if TYPE_CHECKING:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    from scourwatch.graph.launch import run_graph
     from scourwatch.graph.scenario import Scenario
 
     scenario = Scenario.from_yaml(args.scenario)  # validated before anything starts
@@ -29,46 +28,111 @@ def cmd_run(args: argparse.Namespace) -> int:
 
         print(by_hand_script(options))
         return 0
-    traffic = scenario.world.traffic
-    what = (
-        f"traffic stream of {traffic.duration_s:g} s, baseline {scenario.baseline_passes} M1 windows"
-        if traffic is not None
-        else f"{len(scenario.passes)} passes, baseline {scenario.baseline_passes}"
+    return run_and_report(scenario, options, args.alerts_json, args.log_dir)
+
+
+def _what(scenario: Any) -> str:
+    """What a run plays, for its first line."""
+    if scenario.recording is not None:
+        r = scenario.recording
+        return (
+            f"recording {r.bag.name} ({r.duration_s:.1f} s at {r.rate_hz:g} Hz),"
+            f" baseline {scenario.baseline_passes} M1 windows"
+        )
+    if scenario.world.traffic is not None:
+        t = scenario.world.traffic
+        return f"traffic stream of {t.duration_s:g} s, baseline {scenario.baseline_passes} M1 windows"
+    return f"{len(scenario.passes)} passes, baseline {scenario.baseline_passes}"
+
+
+def run_and_report(
+    scenario: Any, options: RunOptions, alerts_json: str | None, log_dir: str, command: str = "run"
+) -> int:
+    """Run the graph, print its alerts as they come and a last line; the exit status."""
+    from scourwatch.graph.launch import run_graph
+
+    print(
+        f"scourwatch {command}: {_what(scenario)}, domain {options.domain_id}, logs in {log_dir}", flush=True
     )
-    print(f"scourwatch run: {what}, domain {args.domain_id}, logs in {args.log_dir}", flush=True)
     try:
         result = run_graph(
-            options, on_alert=lambda a: print(a.text(), flush=True), on_event=event_printer("run")
+            options, on_alert=lambda a: print(a.text(), flush=True), on_event=event_printer(command)
         )
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     if options.bag is not None:
         print(f"bag: {options.bag}")
-    if args.alerts_json:
-        Path(args.alerts_json).write_text(json.dumps([a.to_json() for a in result.alerts], indent=1))
-    bad = [p for p, w in sorted(result.windows.items()) if not w["ok"]]
+    if alerts_json:
+        Path(alerts_json).write_text(json.dumps([a.to_json() for a in result.alerts], indent=1))
     if result.interrupted:
-        return run_status(result, args.log_dir)
-    if traffic is not None:
+        return run_status(result, log_dir)
+    print(_done_line(scenario, result))
+    return run_status(result, log_dir)
+
+
+def _done_line(scenario: Any, result: RunResult) -> str:
+    restarts = f", {len(result.restarts)} restart(s)" if result.restarts else ""
+    if scenario.stream:
         st = result.stream_status
         rates = ", ".join(
             f"{k[len('windows_per_hour_') :]} {v}" for k, v in st.items() if k.startswith("windows_per_hour_")
         )
-        print(
-            f"done in {result.wall_s:.1f} s: stream told to {result.stream_told_s:.0f} s of "
-            f"{traffic.duration_s:g} s, {st.get('windows_used_M1', '0')} M1 windows decided, "
-            f"usable windows per hour: {rates or 'none'}; {len(result.alerts)} alert(s)"
-            + (f", {len(result.restarts)} restart(s)" if result.restarts else "")
+        traffic, rec = scenario.world.traffic, scenario.recording
+        length = traffic.duration_s if traffic is not None else rec.duration_s
+        told = result.stream_told_s - (rec.start_s if rec is not None else 0.0)
+        return (
+            f"done in {result.wall_s:.1f} s: stream told to {told:.0f} s of "
+            f"{length:.0f} s, {st.get('windows_used_M1', '0')} M1 windows decided, "
+            f"usable windows per hour: {rates or 'none'}; {len(result.alerts)} alert(s)" + restarts
         )
-        return run_status(result, args.log_dir)
-    print(
+    bad = [p for p, w in sorted(result.windows.items()) if not w["ok"]]
+    return (
         f"done in {result.wall_s:.1f} s: {len(result.windows)}/{len(scenario.passes)} passes processed, "
         f"{len(result.alerts)} alert(s)"
         + (f", windows not used: {bad}" if bad else "")
-        + (f", {len(result.restarts)} restart(s)" if result.restarts else "")
+        + restarts
         + (f", lost to a restart: {result.lost_passes}" if result.lost_passes else "")
     )
-    return run_status(result, args.log_dir)
+
+
+def cmd_locate(args: argparse.Namespace) -> int:
+    """``scourwatch locate BAG``: a recording scenario written to the log folder, then run."""
+    import yaml
+
+    from msgs_schema.params import validate_params_file
+    from scourwatch.graph.nodes import RunOptions
+    from scourwatch.graph.scenario import Scenario
+
+    domain_of(args, 42)
+    log_dir = Path(args.log_dir)
+    doc: dict[str, Any] = {"recording": str(Path(args.recording).resolve())}
+    if args.bridge:
+        doc["bridge"] = str(Path(args.bridge).resolve())
+    doc["baseline_windows"] = args.baseline_windows
+    scenario = Scenario.from_dict(doc)  # the bag and the bridge checked before anything starts
+    extra: dict[str, list[str]] = {}
+    if args.baseline:
+        if not Path(args.baseline).is_file():
+            raise UsageError(f"--baseline {args.baseline}: no such file")
+        extra["scour_locator"] = ["-p", f"baseline_file:={Path(args.baseline).resolve()}"]
+    params = Path(args.params) if args.params else None
+    if params is not None:
+        if not params.is_file():
+            raise UsageError(f"--params {params}: no such file")
+        validate_params_file(params)
+    bag = Path(args.bag) if args.bag else None
+    if bag is not None and bag.exists() and any(bag.iterdir()):
+        raise UsageError(f"--bag {bag}: exists and is not empty (choose another bag name)")
+    log_dir.mkdir(parents=True, exist_ok=True)
+    path = log_dir / "recording.yaml"
+    path.write_text(
+        "# written by `scourwatch locate`: the graph it ran\n" + yaml.safe_dump(doc, sort_keys=False)
+    )
+    options = RunOptions(
+        path, params, args.domain_id, log_dir, timeout_s=args.timeout, extra_args=extra, bag=bag,
+        rate=args.rate,
+    )  # fmt: skip
+    return run_and_report(scenario, options, args.alerts_json, str(log_dir), "locate")
 
 
 def _run_options(args: argparse.Namespace) -> RunOptions:
@@ -265,6 +329,35 @@ def add_run(sub: Any) -> None:
         help="serve the topics live to Foxglove's WebSocket (default 127.0.0.1:8765; loopback unless told)",
     )  # fmt: skip
     p.set_defaults(func=cmd_run)
+
+
+def add_locate(sub: Any) -> None:
+    p = sub.add_parser(
+        "locate",
+        help="decide on a recording: its raw sensor topics through the sensors and the locator, no simulator",
+        description="Play a bag of the raw sensor topics (`scourwatch import`, a recording of hardware, or"
+        " `run --bag`) through sensor nodes that add nothing to its samples and a locator that finds its"
+        " own free-vibration windows, learns its baseline from the first of them (or loads one), and"
+        " prints its alerts.",
+    )
+    p.add_argument("recording", metavar="BAG", help="the bag folder")
+    p.add_argument("--bridge", metavar="FILE", help="the bridge file of its sensors (default: the paper's)")
+    p.add_argument(
+        "--baseline-windows", type=int, default=20, metavar="N",
+        help="learn the baseline from the first N usable windows (default 20; the bridge healthy then)",
+    )  # fmt: skip
+    p.add_argument("--baseline", metavar="FILE", help="load this saved baseline instead of learning one")
+    p.add_argument("--params", metavar="FILE", help="ROS parameters YAML for the nodes")
+    p.add_argument("--alerts-json", metavar="OUT", help="write the alerts as a JSON list")
+    p.add_argument("--bag", metavar="DIR", help="record every topic of the run to this bag folder")
+    p.add_argument(
+        "--log-dir", default="out/locate",
+        help="each node's log, the scenario it ran and the baseline it learnt (default out/locate)",
+    )  # fmt: skip
+    p.add_argument("--rate", type=float, default=0.0, help="replay time scale (default 0: as fast as taken)")
+    p.add_argument("--timeout", type=float, help="give up after this many seconds")
+    p.add_argument("--domain-id", type=int, help="DDS domain (default: $ROS_DOMAIN_ID, else 42)")
+    p.set_defaults(func=cmd_locate)
 
 
 def add_soak(sub: Any) -> None:

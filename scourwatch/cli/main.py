@@ -12,9 +12,10 @@ from bridge_model.errors import UserError
 from scourwatch.cli.bag import add_bag, add_plot
 from scourwatch.cli.common import EXIT_USAGE, Parser
 from scourwatch.cli.design import add_design
-from scourwatch.cli.graph import add_run, add_soak
+from scourwatch.cli.graph import add_locate, add_run, add_soak
 from scourwatch.cli.keys import add_keys
 from scourwatch.cli.model import add_modes, add_simulate
+from scourwatch.cli.recordings import add_import
 from scourwatch.cli.ros_tools import add_ros_tools
 from scourwatch.cli.studies import add_campaign, add_campaigns, add_study, add_traffic
 
@@ -26,6 +27,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_design(sub)
     add_simulate(sub)
     add_run(sub)
+    add_locate(sub)
     add_soak(sub)
     add_bag(sub)
     add_study(sub)
@@ -33,6 +35,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_campaigns(sub)
     add_traffic(sub)
     add_plot(sub)
+    add_import(sub)
     add_ros_tools(sub)
     add_keys(sub)
     return parser

@@ -40,6 +40,8 @@ def default_timeout_s(scenario: Scenario) -> float:
     """Wall time a run may take before it is called stuck."""
     if scenario.world.traffic is not None:
         return TIMEOUT_BASE_S + scenario.world.traffic.duration_s / PACE_FLOOR
+    if scenario.recording is not None:
+        return TIMEOUT_BASE_S + scenario.recording.duration_s / PACE_FLOOR
     simulated = sum(
         (APPROACH_M + EXIT_M) / (p.speed_kmh / 3.6) + scenario.free_vibration_s for p in scenario.passes
     )
@@ -95,7 +97,7 @@ def _watch(
     """Until every pass is reported (a stream: told to its end), a node fails, the passes left
     can no longer come, or time's up."""
     n_passes = len(scenario.passes)
-    traffic = scenario.world.traffic
+    stream = scenario.stream
     while True:
         monitor.spin(0.1)
         for text in supervisor.poll():
@@ -108,7 +110,7 @@ def _watch(
             result.lost_passes = sorted(set(range(n_passes)) - set(result.windows))
             if on_event:
                 on_event(f"passes lost to the locator's restart: {result.lost_passes}")
-        if traffic is not None:
+        if stream:
             producer_done = any(
                 n.name in ("scour_sim", "scour_replay") and n.returncode == 0 for n in supervisor.nodes
             )

@@ -182,6 +182,8 @@ def node_commands(
                 _entry_point("scour-record") + ros("scour_record", {"bag": bag.resolve(), **bridge}),
             )
         )
+    if scenario.recording is not None and replay is None:
+        replay = scenario.recording.bag
     if replay is not None:
         raw = [contract.raw(s).name for s in scenario.sensor_names]
         if scenario.axle_detector is not None:
@@ -213,6 +215,8 @@ def node_commands(
 
 def _sensor_params(scenario: Scenario, readers: int) -> dict[str, dict[str, Any]]:
     """Each sensor node's parameters: its accelerometer, seed, noise reference, faults."""
+    if scenario.recording is not None:
+        return _recorded_sensor_params(scenario, readers)
     power = None if scenario.noise_in_density else _reference_power(scenario.dt)
     out = {}
     for k, s in enumerate(scenario.sensor_names):
@@ -233,6 +237,23 @@ def _sensor_params(scenario: Scenario, readers: int) -> dict[str, dict[str, Any]
             params["stream"] = True
         out[s] = params
     return out
+
+
+def _recorded_sensor_params(scenario: Scenario, readers: int) -> dict[str, dict[str, Any]]:
+    """A recording's sensors: they pass its samples as they are, at its rate, and find its episodes."""
+    assert scenario.recording is not None
+    bridge = {"bridge_file": scenario.bridge_file} if scenario.bridge_file else {}
+    return {
+        s: {
+            "sensor_id": s,
+            **bridge,
+            "input": "recorded",
+            "sample_rate_hz": float(scenario.recording.rate_hz),
+            "subscribers": readers,
+            "stream": True,
+        }
+        for s in scenario.sensor_names
+    }
 
 
 def _locator_params(scenario: Scenario, params_file: Path | None) -> dict[str, Any]:

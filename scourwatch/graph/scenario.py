@@ -17,7 +17,8 @@ from typing import Any
 from bridge_model.config import ConfigError, int_field, number_field
 from bridge_model.names import SENSOR_NAMES
 from scour_sim_node.config import PassSpec, SimulationConfig, read_yaml
-from scour_sim_node.world import WORLD_KEYS, World
+from scour_sim_node.world import WORLD_KEYS, World, scenario_bridge
+from scourwatch.graph.recording import RECORDING_KEYS, RecordingRun, recording_run
 from sensor_nodes.axle import AxleDetectorConfig
 from sensor_nodes.faults import FAULT_KEYS, Fault
 from sensor_nodes.physics import SENSOR_KEYS, UG, SensorSpec
@@ -30,6 +31,7 @@ SCENARIO_KEYS: tuple[str, ...] = (
     "baseline_passes",
     "baseline_windows",
     "faults",
+    "recording",
 )
 
 
@@ -161,6 +163,8 @@ class Scenario:
     """Each accelerometer in physical units; its noise density, when set, replaces the SNR."""
     axle_detector: AxleDetectorConfig | None = None
     """The deck-end axle detector (None: off; the sensors date departures from their signals)."""
+    recording: RecordingRun | None = None
+    """``recording: BAG``: no simulator; the bag's real samples are replayed into the graph."""
 
     @property
     def noise_in_density(self) -> bool:
@@ -183,8 +187,8 @@ class Scenario:
 
     @property
     def stream(self) -> bool:
-        """A traffic stream (no passes): the graph finds its own windows."""
-        return self.world.traffic is not None
+        """A traffic stream or a recording (no passes): the graph finds its own windows."""
+        return self.world.traffic is not None or self.recording is not None
 
     @property
     def seed(self) -> int:
@@ -219,6 +223,8 @@ class Scenario:
             raise ConfigError(
                 f"{unknown[0]}: unknown scenario key (known: {', '.join(sorted(SCENARIO_KEYS))})"
             )
+        if "recording" in data:
+            return cls._of_recording(data, base_dir)
         world = World.from_scenario(data, base_dir)
         names = tuple(s.name for s in world.sensors)
         snr = _snr_field(data.get("snr", 10.0), names)
@@ -243,7 +249,34 @@ class Scenario:
         axles = _axle_field(data.get("axle_detector"))
         return cls(world, snr, baseline, faults, _sensor_specs(data, names), axles)
 
+    @classmethod
+    def _of_recording(cls, data: Mapping[str, Any], base_dir: Path | None) -> Scenario:
+        other = sorted(set(data) - set(RECORDING_KEYS))
+        if other:
+            raise ConfigError(
+                f"{other[0]}: a recording scenario takes only {', '.join(RECORDING_KEYS)} (its world"
+                " and its sensors are the recording's)"
+            )
+        bridge_file, design = scenario_bridge(data.get("bridge"), base_dir)
+        world = World((), design=design, bridge_file=bridge_file)
+        names = tuple(s.name for s in world.sensors)
+        run = recording_run(data["recording"], base_dir, names)
+        baseline = int_field(data.get("baseline_windows", 20), "baseline_windows", minimum=2)
+        try:
+            specs = {s: SensorSpec(sample_rate_hz=run.rate_hz) for s in names}
+        except ValueError as exc:
+            raise ConfigError(
+                f"recording: {run.bag}: {exc} (the sensors keep the recording's rate)"
+            ) from None
+        return cls(world, {}, baseline, {}, specs, None, run)
+
     def to_dict(self) -> dict[str, Any]:
+        if self.recording is not None:
+            return {
+                "recording": str(self.recording.bag),
+                **({"bridge": self.world.bridge_file} if self.world.bridge_file else {}),
+                "baseline_windows": self.baseline_passes,
+            }
         truth = self.world.truth.as_dict()
         return {
             **({"bridge": self.world.bridge_file} if self.world.bridge_file else {}),
