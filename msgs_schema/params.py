@@ -80,10 +80,24 @@ NODES: dict[str, dict[str, Param]] = {
         "bridge_file": Param("", BRIDGE_FILE_DOC),
         "input": Param(
             "sim",
-            "what the raw topic carries: sim (the simulator's noiseless world: this node adds the"
-            " accelerometer's noise, range and ADC) or recorded (a real recording, `scourwatch import`:"
-            " its samples pass as they are)",
-            choices=("sim", "recorded"),
+            "what this sensor reads: sim (the simulator's noiseless world on the raw topic: this node"
+            " adds the accelerometer's noise, range and ADC), recorded (a real recording on the raw"
+            " topic, `scourwatch import`: its samples pass as they are) or imu (a driver's"
+            " sensor_msgs/Imu on input_topic, placed by their stamps at sample_rate_hz)",
+            choices=("sim", "recorded", "imu"),
+        ),
+        "input_topic": Param("", "input:=imu: the driver's Imu topic ('': /imu/<sensor_id>/data)"),
+        "axis": Param(
+            "x", "input:=imu: the Imu axis along the bridge (longitudinal)", choices=("x", "y", "z")
+        ),
+        "imu_rate_tolerance": Param(
+            0.01, "input:=imu: a driver rate this fraction off sample_rate_hz is named", 1e-4, 0.5
+        ),
+        "imu_qos": Param(
+            "sensor_data",
+            "input:=imu: the subscription's QoS: sensor_data (best effort: matches every driver) or"
+            " reliable (a reliable driver, nothing lost on the wire)",
+            choices=("sensor_data", "reliable"),
         ),
         "snr": Param(10.0, "power SNR against the reference pass (sensor_nodes.noise)", 1e-6, 1e12),
         "seed": Param(

@@ -28,6 +28,7 @@ from sensor_nodes.axle import AxleCounter, AxleDetectorConfig, Crossing
 from sensor_nodes.departure import DepartureDetector
 from sensor_nodes.faults import FaultPlan, OutBlock, parse_faults
 from sensor_nodes.impulses import ImpulseTracker
+from sensor_nodes.imu import ImuPlacer, acceleration_of
 from sensor_nodes.noise import REFERENCE_POWER_M2S4, noise_sigma
 from sensor_nodes.physics import SENSOR_KEYS, SampleClock, SensorNoise, SensorSpec, digitise
 
@@ -37,7 +38,7 @@ class SensorNode(ScourNode):
         super().__init__("scour_sensor")
         v = params.declare(self, "scour_sensor")
         self.sensor_id = v["sensor_id"]
-        self.recorded = v["input"] == "recorded"
+        self.recorded = v["input"] in ("recorded", "imu")
         what = self._make_noise(v)
         self.sigma = self.noise.sigma
         self.clocks: dict[int, SampleClock] = {}
@@ -60,7 +61,11 @@ class SensorNode(ScourNode):
         )
         self.pub = self.create_publisher(AccelBlock, t_out.name, q(t_out.qos))
         self.dep_pub = self.create_publisher(Departure, t_dep.name, q(t_dep.qos))
-        self.sub = self.create_subscription(AccelBlock, t_in.name, self.on_block, q(t_in.qos))
+        self.imu: ImuPlacer | None = None
+        if v["input"] == "imu":
+            self.sub = self._subscribe_imu(v, AccelBlock)
+        else:
+            self.sub = self.create_subscription(AccelBlock, t_in.name, self.on_block, q(t_in.qos))
         self.stream = bool(v["stream"])
         self.tracker: ImpulseTracker | None = None
         self.episodes = 0
@@ -128,6 +133,58 @@ class SensorNode(ScourNode):
             self.noise = SensorNoise(self.spec, seed, noise_sigma(v["snr"], power))
             what = f"SNR {v['snr']:g}"
         return what
+
+    def _subscribe_imu(self, v: dict[str, Any], block_type: Any) -> Any:
+        """input:=imu: a driver's sensor_msgs/Imu samples, placed by their stamps (sensor_nodes.imu)
+        into the blocks the rest of the chain takes, as if they were a recording's."""
+        from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+        from sensor_msgs.msg import Imu
+
+        self._AccelBlock = block_type
+        self.axis = v["axis"]
+        rate = self.spec.sample_rate_hz
+        self.imu = ImuPlacer(rate, max(1, round(0.25 * rate)), v["imu_rate_tolerance"])
+        self._imu_said = 0
+        self._no_accel = 0
+        topic = v["input_topic"] or f"/imu/{self.sensor_id}/data"
+        qos = (
+            QoSProfile(depth=5000, reliability=ReliabilityPolicy.RELIABLE)
+            if v["imu_qos"] == "reliable"
+            else QoSProfile(depth=5000, reliability=qos_profile_sensor_data.reliability)
+        )
+        self.get_logger().info(f"{self.sensor_id}: reading {topic} (sensor_msgs/Imu, axis {self.axis})")
+        return self.create_subscription(Imu, topic, self._on_imu, qos)
+
+    def _on_imu(self, msg: Any) -> None:
+        assert self.imu is not None
+        value = acceleration_of(msg.linear_acceleration, msg.linear_acceleration_covariance, self.axis)
+        if value is None:
+            self._no_accel += 1
+            if self._no_accel in (1, 100, 10000):
+                self._problem(
+                    f"imu: {self._no_accel} message(s) without acceleration"
+                    " (linear_acceleration_covariance[0] = -1: the driver has none): skipped"
+                )
+            return
+        for b in self.imu.feed(stamp_to_seconds(msg.header.stamp), value):
+            self._imu_block(b)
+        self._say_imu_problems()
+
+    def _imu_block(self, b: Any) -> None:
+        block = self._AccelBlock()
+        block.header.stamp = seconds_to_stamp(b.stamp_s)
+        block.header.frame_id = block.sensor_id = self.sensor_id
+        block.pass_id = contract.STREAM_PASS_ID
+        block.first_index = b.first_index
+        block.sample_rate_hz = self.spec.sample_rate_hz
+        block.accel = b.samples
+        self.on_block(block)
+
+    def _say_imu_problems(self) -> None:
+        assert self.imu is not None
+        for text in self.imu.problems[self._imu_said :]:
+            self._problem(f"imu: {text}")
+        self._imu_said = len(self.imu.problems)
 
     def _sample(self, msg: Any) -> tuple[int, np.ndarray] | None:
         """The world's block as this sensor samples it: (its first index, its samples, noise,

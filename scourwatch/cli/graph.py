@@ -33,6 +33,12 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 def _what(scenario: Any) -> str:
     """What a run plays, for its first line."""
+    if scenario.imu is not None:
+        i = scenario.imu
+        return (
+            f"Imu drivers on {i.topic} ({i.rate_hz:g} Hz, axis {i.axis}),"
+            f" baseline {scenario.baseline_passes} M1 windows"
+        )
     if scenario.recording is not None:
         r = scenario.recording
         return (
@@ -78,11 +84,14 @@ def _done_line(scenario: Any, result: RunResult) -> str:
             f"{k[len('windows_per_hour_') :]} {v}" for k, v in st.items() if k.startswith("windows_per_hour_")
         )
         traffic, rec = scenario.world.traffic, scenario.recording
-        length = traffic.duration_s if traffic is not None else rec.duration_s
         told = result.stream_told_s - (rec.start_s if rec is not None else 0.0)
+        if traffic is not None or rec is not None:
+            length = traffic.duration_s if traffic is not None else rec.duration_s
+            heard = f"stream told to {told:.0f} s of {length:.0f} s"
+        else:
+            heard = f"drivers heard to stamp {result.stream_told_s:.1f} s"
         return (
-            f"done in {result.wall_s:.1f} s: stream told to {told:.0f} s of "
-            f"{length:.0f} s, {st.get('windows_used_M1', '0')} M1 windows decided, "
+            f"done in {result.wall_s:.1f} s: {heard}, {st.get('windows_used_M1', '0')} M1 windows decided, "
             f"usable windows per hour: {rates or 'none'}; {len(result.alerts)} alert(s)" + restarts
         )
     bad = [p for p, w in sorted(result.windows.items()) if not w["ok"]]

@@ -42,6 +42,8 @@ def default_timeout_s(scenario: Scenario) -> float:
         return TIMEOUT_BASE_S + scenario.world.traffic.duration_s / PACE_FLOOR
     if scenario.recording is not None:
         return TIMEOUT_BASE_S + scenario.recording.duration_s / PACE_FLOOR
+    if scenario.imu is not None:
+        return float("inf")  # live drivers: until stopped, or quiet (imu.end_after_quiet_s)
     simulated = sum(
         (APPROACH_M + EXIT_M) / (p.speed_kmh / 3.6) + scenario.free_vibration_s for p in scenario.passes
     )
@@ -113,7 +115,7 @@ def _watch(
         if stream:
             producer_done = any(
                 n.name in ("scour_sim", "scour_replay") and n.returncode == 0 for n in supervisor.nodes
-            )
+            ) or _drivers_quiet(scenario, result)
             if _stream_done(result, producer_done):
                 wait_for_alerts(monitor, result)
                 return
@@ -123,6 +125,15 @@ def _watch(
         if time.monotonic() - supervisor.t0 > timeout_s:
             result.timed_out = True
             return
+
+
+def _drivers_quiet(scenario: Scenario, result: RunResult) -> bool:
+    """An imu scenario that ends when its drivers stop: the locator has been told something and
+    nothing new for ``imu.end_after_quiet_s``."""
+    imu = scenario.imu
+    if imu is None or imu.end_after_quiet_s <= 0 or result.stream_told_s < 0:
+        return False
+    return time.monotonic() - result.stream_told_wall >= imu.end_after_quiet_s
 
 
 STREAM_QUIET_S = 3.0

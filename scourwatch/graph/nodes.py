@@ -193,7 +193,7 @@ def node_commands(
         argv = [str(replay.resolve()), "--rate", str(rate), "--topics", *raw, "--clock"]
         argv += ["--subscribers", str(readers)]
         out.append(("scour_replay", _entry_point("scour-replay") + argv + ros("scour_replay", {})))
-    else:
+    elif scenario.imu is None:  # an imu scenario's producers are the drivers, started apart
         sim = {
             "scenario_file": scenario_path.resolve(),
             "subscribers_per_raw_topic": readers,
@@ -215,7 +215,7 @@ def node_commands(
 
 def _sensor_params(scenario: Scenario, readers: int) -> dict[str, dict[str, Any]]:
     """Each sensor node's parameters: its accelerometer, seed, noise reference, faults."""
-    if scenario.recording is not None:
+    if scenario.recording is not None or scenario.imu is not None:
         return _recorded_sensor_params(scenario, readers)
     power = None if scenario.noise_in_density else _reference_power(scenario.dt)
     out = {}
@@ -240,20 +240,21 @@ def _sensor_params(scenario: Scenario, readers: int) -> dict[str, dict[str, Any]
 
 
 def _recorded_sensor_params(scenario: Scenario, readers: int) -> dict[str, dict[str, Any]]:
-    """A recording's sensors: they pass its samples as they are, at its rate, and find its episodes."""
-    assert scenario.recording is not None
+    """Real sensors (a recording's, or drivers' Imu): their samples pass as they are, at their rate,
+    and the sensors find their episodes."""
     bridge = {"bridge_file": scenario.bridge_file} if scenario.bridge_file else {}
-    return {
-        s: {
-            "sensor_id": s,
-            **bridge,
-            "input": "recorded",
-            "sample_rate_hz": float(scenario.recording.rate_hz),
-            "subscribers": readers,
-            "stream": True,
-        }
-        for s in scenario.sensor_names
-    }
+    out: dict[str, dict[str, Any]] = {}
+    for s in scenario.sensor_names:
+        p: dict[str, Any] = {"sensor_id": s, **bridge, "subscribers": readers, "stream": True}
+        if scenario.imu is not None:
+            imu = scenario.imu
+            p |= {"input": "imu", "input_topic": imu.topic_of(s), "axis": imu.axis, "imu_qos": imu.qos}
+            p |= {"imu_rate_tolerance": float(imu.rate_tolerance), "sample_rate_hz": float(imu.rate_hz)}
+        else:
+            assert scenario.recording is not None
+            p |= {"input": "recorded", "sample_rate_hz": float(scenario.recording.rate_hz)}
+        out[s] = p
+    return out
 
 
 def _locator_params(scenario: Scenario, params_file: Path | None) -> dict[str, Any]:

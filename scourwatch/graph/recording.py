@@ -1,6 +1,10 @@
-"""A recording scenario (``recording: BAG``): the graph with no simulator. The bag's raw sensor
-topics are replayed into sensor nodes that add nothing to them (the samples are real), and a
-stream locator finds its own windows and learns its baseline from the first of them."""
+"""Scenarios of real data: the graph with no simulator, a stream locator finding its own windows
+and learning its baseline from the first of them.
+
+- ``recording: BAG``: the bag's raw sensor topics are replayed into sensor nodes that add nothing
+  to them (the samples are real);
+- ``imu: {...}``: the sensor nodes read accelerometer drivers' ``sensor_msgs/Imu`` topics (the
+  drivers are started apart: hardware, or ``examples/imu_driver.py``)."""
 
 from __future__ import annotations
 
@@ -13,6 +17,60 @@ from msgs_schema import contract
 
 RECORDING_KEYS = ("recording", "bridge", "baseline_windows")
 """The keys a recording scenario takes (the world is the recording's; its sensors are real)."""
+IMU_KEYS = ("imu", "bridge", "baseline_windows")
+IMU_FIELDS = ("topic", "axis", "rate_hz", "qos", "rate_tolerance", "end_after_quiet_s")
+
+
+@dataclass(frozen=True)
+class ImuInput:
+    """``imu:``: where the drivers publish and how the sensor nodes read them."""
+
+    rate_hz: float
+    """The drivers' nominal rate (the sensors' grid)."""
+    topic: str = "/imu/{sensor}/data"
+    """Each sensor's Imu topic; ``{sensor}`` is its name."""
+    axis: str = "x"
+    qos: str = "sensor_data"
+    rate_tolerance: float = 0.01
+    end_after_quiet_s: float = 0.0
+    """End the run once the locator has heard nothing new for this long (0: run until stopped)."""
+
+    def topic_of(self, sensor: str) -> str:
+        return self.topic.replace("{sensor}", sensor)
+
+
+def imu_input(raw: Any) -> ImuInput:
+    """``imu:`` checked field by field."""
+    from bridge_model.config import number_field
+
+    if not isinstance(raw, dict):
+        raise ConfigError(
+            "imu: expected a mapping (rate_hz, topic, axis, qos, rate_tolerance, end_after_quiet_s)"
+        )
+    unknown = sorted(set(raw) - set(IMU_FIELDS))
+    if unknown:
+        raise ConfigError(f"imu.{unknown[0]}: unknown key (known: {', '.join(IMU_FIELDS)})")
+    if "rate_hz" not in raw:
+        raise ConfigError("imu.rate_hz: the drivers' nominal sample rate, Hz, is needed")
+    imu = ImuInput(
+        number_field(raw["rate_hz"], "imu.rate_hz"),
+        str(raw.get("topic", ImuInput.topic)),
+        str(raw.get("axis", "x")),
+        str(raw.get("qos", "sensor_data")),
+        number_field(raw.get("rate_tolerance", 0.01), "imu.rate_tolerance"),
+        number_field(raw.get("end_after_quiet_s", 0.0), "imu.end_after_quiet_s"),
+    )
+    if imu.axis not in ("x", "y", "z"):
+        raise ConfigError(f"imu.axis = {imu.axis!r}: choose x, y or z (the axis along the bridge)")
+    if imu.qos not in ("sensor_data", "reliable"):
+        raise ConfigError(f"imu.qos = {imu.qos!r}: choose sensor_data or reliable")
+    if not 1e-4 <= imu.rate_tolerance <= 0.5:
+        raise ConfigError(f"imu.rate_tolerance = {imu.rate_tolerance}: must be in [0.0001, 0.5]")
+    if imu.end_after_quiet_s < 0:
+        raise ConfigError(f"imu.end_after_quiet_s = {imu.end_after_quiet_s}: must be ≥ 0")
+    if not imu.topic.startswith("/"):
+        raise ConfigError(f"imu.topic = {imu.topic!r}: must be an absolute topic name")
+    return imu
 
 
 @dataclass(frozen=True)

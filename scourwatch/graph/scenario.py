@@ -18,7 +18,14 @@ from bridge_model.config import ConfigError, int_field, number_field
 from bridge_model.names import SENSOR_NAMES
 from scour_sim_node.config import PassSpec, SimulationConfig, read_yaml
 from scour_sim_node.world import WORLD_KEYS, World, scenario_bridge
-from scourwatch.graph.recording import RECORDING_KEYS, RecordingRun, recording_run
+from scourwatch.graph.recording import (
+    IMU_KEYS,
+    RECORDING_KEYS,
+    ImuInput,
+    RecordingRun,
+    imu_input,
+    recording_run,
+)
 from sensor_nodes.axle import AxleDetectorConfig
 from sensor_nodes.faults import FAULT_KEYS, Fault
 from sensor_nodes.physics import SENSOR_KEYS, UG, SensorSpec
@@ -32,6 +39,7 @@ SCENARIO_KEYS: tuple[str, ...] = (
     "baseline_windows",
     "faults",
     "recording",
+    "imu",
 )
 
 
@@ -165,6 +173,8 @@ class Scenario:
     """The deck-end axle detector (None: off; the sensors date departures from their signals)."""
     recording: RecordingRun | None = None
     """``recording: BAG``: no simulator; the bag's real samples are replayed into the graph."""
+    imu: ImuInput | None = None
+    """``imu:``: no simulator; the sensors read accelerometer drivers' Imu topics."""
 
     @property
     def noise_in_density(self) -> bool:
@@ -188,7 +198,7 @@ class Scenario:
     @property
     def stream(self) -> bool:
         """A traffic stream or a recording (no passes): the graph finds its own windows."""
-        return self.world.traffic is not None or self.recording is not None
+        return self.world.traffic is not None or self.recording is not None or self.imu is not None
 
     @property
     def seed(self) -> int:
@@ -225,6 +235,8 @@ class Scenario:
             )
         if "recording" in data:
             return cls._of_recording(data, base_dir)
+        if "imu" in data:
+            return cls._of_imu(data, base_dir)
         world = World.from_scenario(data, base_dir)
         names = tuple(s.name for s in world.sensors)
         snr = _snr_field(data.get("snr", 10.0), names)
@@ -270,7 +282,31 @@ class Scenario:
             ) from None
         return cls(world, {}, baseline, {}, specs, None, run)
 
+    @classmethod
+    def _of_imu(cls, data: Mapping[str, Any], base_dir: Path | None) -> Scenario:
+        other = sorted(set(data) - set(IMU_KEYS))
+        if other:
+            raise ConfigError(
+                f"{other[0]}: an imu scenario takes only {', '.join(IMU_KEYS)} (its sensors are real)"
+            )
+        bridge_file, design = scenario_bridge(data.get("bridge"), base_dir)
+        world = World((), design=design, bridge_file=bridge_file)
+        names = tuple(s.name for s in world.sensors)
+        imu = imu_input(data["imu"])
+        baseline = int_field(data.get("baseline_windows", 20), "baseline_windows", minimum=2)
+        try:
+            specs = {s: SensorSpec(sample_rate_hz=imu.rate_hz) for s in names}
+        except ValueError as exc:
+            raise ConfigError(f"imu.rate_hz: {exc}") from None
+        return cls(world, {}, baseline, {}, specs, None, None, imu)
+
     def to_dict(self) -> dict[str, Any]:
+        if self.imu is not None:
+            return {
+                "imu": dataclasses.asdict(self.imu),
+                **({"bridge": self.world.bridge_file} if self.world.bridge_file else {}),
+                "baseline_windows": self.baseline_passes,
+            }
         if self.recording is not None:
             return {
                 "recording": str(self.recording.bag),

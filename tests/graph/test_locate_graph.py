@@ -1,13 +1,15 @@
 """Field data in, end to end: a recording made outside the project (the simulator's world, white
 noise added and files written by numpy, obspy, pyuff and npTDMS) is imported, and ``scourwatch
 locate`` on its bag — no simulator, no scenario — gives the alert ``scourwatch run`` gives on the
-scenario that produced it: the pier, within 0.5 m of its 5 m. The CSV at 200 Hz runs in make test;
-every format at 1 kHz and 200 Hz in make test-field."""
+scenario that produced it: the pier, within 0.5 m of its 5 m; and so does the graph fed by the
+example Imu driver. The CSV at 200 Hz runs in make test; every format at 1 kHz and 200 Hz, the Imu
+path and a bad driver in make test-field."""
 
 from __future__ import annotations
 
 import json
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -105,3 +107,84 @@ def test_locate_on_an_imported_recording_gives_the_simulated_runs_alert(
     assert all(a["stamp"] - t0 > starts[FIRST_SCOURED] for a in alerts), (alerts, starts)  # healthy: none
     # Recorded data is real: the sensors added nothing (their logs say so).
     assert "a recording (no noise added)" in (tmp_path / "logs" / "scour_sensor_S1.log").read_text()
+
+
+IMU_DRIVER = Path(__file__).resolve().parents[2] / "examples" / "imu_driver.py"
+
+
+def _imu_run(
+    tmp_path: Path, bag: Path, driver_flags: list[str], quiet_s: float
+) -> tuple[subprocess.CompletedProcess, str, list]:
+    """The graph on an imu scenario, fed by examples/imu_driver.py replaying ``bag`` (reliable QoS
+    both ways: nothing lost on the wire, so what the sensors name is the driver's doing)."""
+    scenario = tmp_path / "imu.yaml"
+    scenario.write_text(
+        f"imu: {{rate_hz: 200, qos: reliable, end_after_quiet_s: {quiet_s:g}}}\nbaseline_windows: 3\n"
+    )
+    dom = domain()
+    alerts_json = tmp_path / "imu_alerts.json"
+    run = subprocess.Popen(
+        [*SCOURWATCH, "run", "--scenario", str(scenario), "--alerts-json", str(alerts_json),
+         "--log-dir", str(tmp_path / "imu_logs"), "--domain-id", dom],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env(),
+    )  # fmt: skip
+    driver_env = {**env(), "ROS_DOMAIN_ID": dom}
+    try:
+        driver = subprocess.run(
+            [sys.executable, str(IMU_DRIVER), str(bag), "--qos", "reliable", *driver_flags],
+            capture_output=True, text=True, timeout=900, env=driver_env,
+        )  # fmt: skip
+        out, err = run.communicate(timeout=300)
+    finally:
+        if run.poll() is None:
+            run.kill()
+    assert driver.returncode == 0, driver.stdout + driver.stderr
+    done = subprocess.CompletedProcess(run.args, run.returncode, out, err)
+    alerts = json.loads(alerts_json.read_text()) if alerts_json.exists() else []
+    return done, driver.stderr, alerts
+
+
+@pytest.mark.field
+def test_an_imu_driven_graph_gives_the_same_alert(
+    world: tuple, simulated_alerts: list[dict], tmp_path: Path
+) -> None:
+    """examples/imu_driver.py publishes the recording as sensor_msgs/Imu at 3× its rate (a 2-core
+    machine keeps up with four sensor nodes there; at 8× samples were lost); the sensors read
+    them (input:=imu) and the locator alerts as it did on the bag."""
+    clean, starts, fs = world
+    t, accel = simulate_recording(clean, fs, DENSITY_UG, 200.0, NOISE_SEED)
+    bag = tmp_path / "bag"
+    csv = write_csv(tmp_path / "rec.csv", t, accel, NAMES)
+    imp = subprocess.run(
+        [*SCOURWATCH, "import", "csv", str(csv), "--out", str(bag)],
+        capture_output=True, text=True, timeout=300, env=env(),
+    )  # fmt: skip
+    assert imp.returncode == 0, imp.stderr
+    r, _, alerts = _imu_run(tmp_path, bag, ["--speed", "3"], 8.0)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert alerts and all(_located(a) for a in alerts), (alerts, r.stdout)
+    assert all(a["stamp"] > starts[FIRST_SCOURED] for a in alerts), alerts
+    for s in NAMES:
+        assert "imu:" not in (tmp_path / "imu_logs" / f"scour_sensor_{s}.log").read_text()  # nothing to name
+
+
+@pytest.mark.field
+def test_a_bad_driver_is_named_in_the_sensors_diagnostics_and_crashes_nothing(tmp_path: Path) -> None:
+    """A driver whose clock runs 2 % fast, with one stamp 0.1 s back and one repeated: every sensor
+    names each, keeps running, and the run ends cleanly when the driver stops."""
+    rate = 200.0
+    accel = 1e-4 * np.random.default_rng(2931).standard_normal((round(30 * rate), 4))
+    path = write_csv(tmp_path / "quiet.csv", np.arange(accel.shape[0]) / rate, accel, NAMES)
+    bag = tmp_path / "bag"
+    imp = subprocess.run([*SCOURWATCH, "import", "csv", str(path), "--out", str(bag)],
+                         capture_output=True, text=True, timeout=300, env=env())  # fmt: skip
+    assert imp.returncode == 0, imp.stderr
+    flags = ["--speed", "2", "--drift", "0.02", "--back-at", "5", "--repeat-at", "10"]
+    r, _, alerts = _imu_run(tmp_path, bag, flags, 5.0)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert alerts == []
+    for s in NAMES:
+        log = (tmp_path / "imu_logs" / f"scour_sensor_{s}.log").read_text()
+        assert "Traceback" not in log
+        assert "+2.00 % off the nominal 200 Hz" in log, log[-2000:]
+        assert "goes back" in log and "repeats: sample dropped" in log, log[-2000:]

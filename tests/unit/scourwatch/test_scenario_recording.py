@@ -71,3 +71,36 @@ def test_a_bag_without_every_sensor_or_at_too_low_a_rate_is_refused(tmp_path: Pa
     three = write_bag(rec, tmp_path / "one").bag
     with pytest.raises(ConfigError, match=r"no samples on /bridge/raw/S2 \(sensor S2 of the bridge"):
         Scenario.from_dict({"recording": str(three)})
+
+
+def test_an_imu_scenario_starts_sensors_on_the_drivers_topics_and_no_producer(tmp_path: Path) -> None:
+    sc = Scenario.from_dict({"imu": {"rate_hz": 250, "topic": "/drv/{sensor}/imu", "axis": "y"}})
+    assert sc.stream and sc.imu is not None and sc.baseline_passes == 20
+    cmds = dict(node_commands(tmp_path / "s.yaml", sc, None, None, {}))
+    assert not {"scour_sim", "scour_replay"} & set(cmds)
+    sensor = " ".join(cmds["scour_sensor_S3"])
+    for p in (
+        "input:=imu",
+        "input_topic:=/drv/S3/imu",
+        "axis:=y",
+        "sample_rate_hz:=250.0",
+        "imu_qos:=sensor_data",
+    ):
+        assert p in sensor, sensor
+    assert Scenario.from_dict(sc.to_dict()).imu == sc.imu
+
+
+@pytest.mark.parametrize(
+    ("imu", "message"),
+    [
+        ({}, "imu.rate_hz: the drivers' nominal sample rate"),
+        ({"rate_hz": 200, "axis": "w"}, "imu.axis = 'w': choose x, y or z"),
+        ({"rate_hz": 200, "qos": "fast"}, "imu.qos = 'fast'"),
+        ({"rate_hz": 200, "speed": 3}, "imu.speed: unknown key"),
+        ({"rate_hz": 50}, r"imu.rate_hz: sample_rate_hz = 50.0: must be in \[100, 20000\] Hz"),
+        ({"rate_hz": 200, "topic": "imu/x"}, "imu.topic = 'imu/x': must be an absolute topic name"),
+    ],
+)
+def test_an_imu_scenario_names_its_bad_field(imu: dict, message: str) -> None:
+    with pytest.raises(ConfigError, match=message):
+        Scenario.from_dict({"imu": imu})
