@@ -34,6 +34,9 @@ from scour_ros.runtime import qos_profile, seconds_to_stamp, spin_node, stamp_to
 class LocatorNode(ScourNode):
     def __init__(self) -> None:
         super().__init__("scour_locator")
+
+    def configure(self) -> None:
+        """Lifecycle configure: parameters read and checked, publishers and subscriptions opened."""
         v = params.declare(self, "scour_locator")
         self.sensors = sensor_names(v["bridge_file"])  # the bridge file's, else the paper's S1–S4
         self.save_baseline = v["save_baseline_file"]
@@ -428,9 +431,9 @@ class LocatorNode(ScourNode):
             values["last_note"] = t.notes[-1]
         self.publish_diagnostics(*status.level_and_message(gone, t.last_problem, t.notes), values)
 
-    def on_shutdown(self) -> None:
+    def goodbye(self) -> None:
         self._worker.shutdown(wait=True)  # the decisions already taken get published first
-        super().on_shutdown()
+        super().goodbye()
 
     def stats(self) -> dict[str, Any]:
         u = self.locator.update

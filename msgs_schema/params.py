@@ -55,6 +55,11 @@ BRIDGE_FILE_DOC = "the scenario's bridge file (its sensors and supports); '': th
 
 COMMON = {
     "stats_file": Param("", "write per-topic message counts here at exit"),
+    "autostart": Param(
+        True,
+        "configure and activate at start (false: wait for the lifecycle transitions, as `scourwatch run`"
+        " drives them)",
+    ),
     "use_sim_time": Param(False, "ROS time from /clock"),
 }
 

@@ -1,7 +1,17 @@
-"""The base every scourwatch node shares: counted publishing, diagnostics, a stats file at exit."""
+"""The base every scourwatch node shares: the managed life cycle, counted publishing, diagnostics,
+a stats file at exit.
+
+Every node is a lifecycle node (``rclpy.lifecycle``, the standard ``lifecycle_msgs`` services):
+``configure`` reads and checks its parameters and opens its publishers and subscriptions;
+``activate`` lets its data out; ``deactivate`` holds it (what it publishes meanwhile is kept, in
+order, and sent on the next activation: nothing lost, nothing twice); ``shutdown`` ends the
+process. With ``autostart`` (the default: a node started by hand) it configures and activates
+itself; ``scourwatch run`` starts every node with ``autostart:=false`` and drives the transitions
+in order, consumers first. Diagnostics and flow reports are control traffic: always sent."""
 
 from __future__ import annotations
 
+import copy
 import json
 import os
 import time
@@ -11,7 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.node import Node
+from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 
 from msgs_schema import contract
 from scour_ros.flow import FlowReporter
@@ -28,7 +38,7 @@ says the second: for ≈ 10 ms after the Foxglove bridge started, its subscripti
 a replay counted them as its sensors and played the bag before the sensors were up — CI)."""
 
 
-class ScourNode(Node):
+class ScourNode(LifecycleNode):
     """Counts every message it publishes per topic, so a run can prove published = recorded."""
 
     def __init__(self, name: str) -> None:
@@ -36,6 +46,16 @@ class ScourNode(Node):
         self.declare_parameter(
             "stats_file", "", ParameterDescriptor(description="write per-topic message counts here at exit")
         )
+        self.declare_parameter(
+            "autostart", True, ParameterDescriptor(description="configure and activate at once (else wait)")
+        )
+        self.autostart = bool(self.get_parameter("autostart").value)
+        self.active = False
+        self.finished = False
+        """The shutdown transition came: the process ends."""
+        self.fatal: BaseException | None = None
+        """What a transition raised: the process ends with it (one line, the usual exit code)."""
+        self._paused: list[tuple[Any, Any]] = []
         self.restarts = int(os.environ.get("SCOURWATCH_RESTARTS", "0") or 0)
         """How often the launcher restarted this node; each life writes its own stats file."""
         stats = str(self.get_parameter("stats_file").value)
@@ -52,6 +72,57 @@ class ScourNode(Node):
             contract.DIAGNOSTICS.name,
             qos_profile(contract.DIAGNOSTICS.qos),
         )
+        self._control = {id(self.diag_pub), id(self.flow.pub)}
+
+    # -- the life cycle --------------------------------------------------------------------------
+
+    def configure(self) -> None:
+        """The node's own configuration: parameters read and checked, publishers and
+        subscriptions opened, timers made (each node overrides it)."""
+
+    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+        try:
+            self.configure()
+        except BaseException as exc:  # rclpy would swallow it: kept, and the process ends with it
+            self.fatal = exc
+            return TransitionCallbackReturn.FAILURE
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        self.active = True
+        held, self._paused = self._paused, []
+        for pub, msg in held:
+            self.publish(pub, msg)
+        self.get_logger().info(f"active{f' ({len(held)} held messages sent)' if held else ''}")
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        self.active = False
+        self.get_logger().info("inactive: data held until activated again")
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
+        self.finished = True
+        return TransitionCallbackReturn.SUCCESS
+
+    def bring_up(self) -> None:
+        """Autostart: configure and activate now (a failed configure raises what it raised)."""
+        self.trigger_configure()
+        if self.fatal is not None:
+            raise self.fatal
+        self.trigger_activate()
+
+    def wait_while_inactive(self) -> None:
+        """A producer's loop: hold here (serving the lifecycle services) until active."""
+        from scour_ros.runtime import rclpy_spin_once
+
+        while not self.active and not self.finished:
+            if self.fatal is not None:
+                raise self.fatal
+            rclpy_spin_once(self, 0.05)
 
     def graph_readers(self, topic: str) -> int:
         """Subscriptions on ``topic`` that the graph waits for: every one but a live view's
@@ -106,6 +177,9 @@ class ScourNode(Node):
         self.flow.took(self.received)
 
     def publish(self, publisher: Any, msg: Any) -> None:
+        if not self.active and id(publisher) not in self._control:
+            self._paused.append((publisher, copy.deepcopy(msg)))  # callers reuse their messages
+            return
         with publishing():  # counted if and only if sent, whenever a signal comes
             publisher.publish(msg)
             self.published[publisher.topic_name] += 1
@@ -150,7 +224,9 @@ class ScourNode(Node):
     def stats(self) -> dict[str, Any]:
         return {"node": self.get_name(), "published": dict(self.published), "received": dict(self.received)}
 
-    def on_shutdown(self) -> None:
+    def goodbye(self) -> None:
+        if self._paused:
+            self.get_logger().warning(f"{len(self._paused)} held messages not sent: never activated again")
         self.flow.report(self.received)
         # Let the reliable subscribers (the recorder) acknowledge what is still in flight, so that
         # every message counted as published is also in the bag.

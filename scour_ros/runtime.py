@@ -28,7 +28,7 @@ thread's stack into its log: the launcher escalates to SIGTERM at 12 s, and a ha
 leave evidence of where it was (``faulthandler``; SIGUSR1 does the same at any time)."""
 
 TEARDOWN_S = 4.0
-"""Once a node's own goodbye is done (``on_shutdown``: its last messages acknowledged), the
+"""Once a node's own goodbye is done (``goodbye``: its last messages acknowledged), the
 middleware's teardown gets this long. rclpy's ``destroy_node`` was seen to hang for ever in
 ``destroy_when_not_in_use`` (the DDS participant's deletion; 2 starts in ~150, the sim's and a
 sensor's), holding the GIL, so no Python thread can act then: past this faulthandler's C watchdog
@@ -176,10 +176,13 @@ def spin_node(
     code = 0
     try:
         node = make_node()
+        if getattr(node, "autostart", True) and hasattr(node, "bring_up"):
+            node.bring_up()  # configure and activate now (else the launcher or a person does)
         if spin:
             _spin(rclpy, node)
         else:
-            code = int(node.run() or 0)
+            node.wait_while_inactive()
+            code = 0 if node.finished else int(node.run() or 0)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except Exception as exc:  # a node that dies says why, in one line, and exits non-zero
@@ -199,7 +202,7 @@ def spin_node(
         faulthandler.dump_traceback_later(EXIT_DUMP_S)
         if node is not None:
             try:
-                node.on_shutdown()
+                node.goodbye()
             except Exception:
                 pass
         bounded_teardown(lambda: _teardown(rclpy, node), code)
@@ -277,9 +280,11 @@ def _spin(rclpy: Any, node: Any) -> None:
     executor = rclpy.get_global_executor()
     executor.add_node(node)
     try:
-        while executor.context.ok():
+        while executor.context.ok() and not getattr(node, "finished", False):
             with publishing():
                 executor.spin_once(timeout_sec=SPIN_SLICE_S)
+            if getattr(node, "fatal", None) is not None:  # a transition failed: end with its cause
+                raise node.fatal
     finally:
         executor.remove_node(node)
 

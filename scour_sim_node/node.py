@@ -41,6 +41,9 @@ starts at a (slightly late) detected departure still fits inside the pass."""
 class ScourSimNode(ScourNode):
     def __init__(self) -> None:
         super().__init__("scour_sim")
+
+    def configure(self) -> None:
+        """Lifecycle configure: parameters read and checked, publishers and subscriptions opened."""
         v = params.declare(self, "scour_sim")
         path = v["scenario_file"]
         if not path:

@@ -36,6 +36,9 @@ from sensor_nodes.physics import SENSOR_KEYS, SampleClock, SensorNoise, SensorSp
 class SensorNode(ScourNode):
     def __init__(self) -> None:
         super().__init__("scour_sensor")
+
+    def configure(self) -> None:
+        """Lifecycle configure: parameters read and checked, publishers and subscriptions opened."""
         v = params.declare(self, "scour_sensor")
         self.sensor_id = v["sensor_id"]
         self.recorded = v["input"] in ("recorded", "imu")
@@ -412,6 +415,9 @@ class _Dead:
 class AxleNode(ScourNode):
     def __init__(self) -> None:
         super().__init__("scour_axle")
+
+    def configure(self) -> None:
+        """Lifecycle configure: parameters read and checked, publishers and subscriptions opened."""
         v = params.declare(self, "scour_axle")
         try:
             self.cfg = AxleDetectorConfig(v["jitter_s"], v["latency_s"], v["miss_rate"])

@@ -29,6 +29,9 @@ SKIP = {"/rosout", "/parameter_events", *contract.unrecorded_topics()}
 class Recorder(ScourNode):
     def __init__(self) -> None:
         super().__init__("scour_record")
+
+    def configure(self) -> None:
+        """Lifecycle configure: parameters read and checked, publishers and subscriptions opened."""
         v = params.declare(self, "scour_record")
         folder = v["bag"]
         if not folder:
@@ -164,12 +167,12 @@ class Recorder(ScourNode):
         except (OSError, BagError) as exc:
             self.get_logger().error(f"closing the bag failed: {exc}")
 
-    def on_shutdown(self) -> None:
+    def goodbye(self) -> None:
         for timer in self.timers:  # no new discovery or diagnostics of our own while draining
             timer.cancel()
         self._drain()
         self._close()
-        super().on_shutdown()
+        super().goodbye()
 
     def _drain(self, quiet_s: float = 0.3, limit_s: float = 3.0) -> None:
         """Take what DDS has already acknowledged but the executor has not yet handed over: stopped

@@ -43,6 +43,10 @@ class Replayer(ScourNode):
     def __init__(self, options: argparse.Namespace) -> None:
         super().__init__("scour_replay")
         self.opt = options
+
+    def configure(self) -> None:
+        """Lifecycle configure: the bag read, its topics' publishers opened."""
+        options = self.opt
         self.bag = Path(options.bag)
         self.info = info(self.bag)
         meta = yaml.safe_load((self.bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]

@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from scour_ros.runtime import localhost_defaults
+from scourwatch.graph.lifecycle import LifecycleDriver, order
 from scourwatch.graph.monitor import Monitor, RunResult
 from scourwatch.graph.nodes import RunOptions, build_nodes
 from scourwatch.graph.scenario import Scenario
@@ -69,8 +70,19 @@ def run_graph(options: RunOptions, on_alert: Any = None, on_event: Any = None) -
     result = RunResult()
     monitor = Monitor(result, on_alert, on_event, monitor_signers(options.secure))
     supervisor = Supervisor(nodes, env, options.max_restarts, options.backoff_s)
+    driver = LifecycleDriver(monitor.node)
+
+    def ready(n: Any) -> None:  # the recorder listens before anyone talks
+        if n.name == "scour_record":
+            _bring_up(driver, supervisor, n, on_event)
+        monitor.wait_for_recorder(n, supervisor.t0)
+
     try:
-        supervisor.start(lambda n: monitor.wait_for_recorder(n, supervisor.t0))
+        supervisor.start(ready)
+        for name in order(n.name for n in nodes if n.name != "scour_record"):
+            _bring_up(driver, supervisor, next(n for n in nodes if n.name == name), on_event)
+            if supervisor.failed:
+                break
         _watch(scenario, supervisor, monitor, result, timeout_s, on_event)
         if options.foxglove is not None and not result.timed_out and not supervisor.failed:
             _let_live_views_show(monitor)
@@ -86,6 +98,23 @@ def run_graph(options: RunOptions, on_alert: Any = None, on_event: Any = None) -
     if options.stats_dir is not None:
         result.stats = _read_stats(options.stats_dir)
     return result
+
+
+def _bring_up(driver: LifecycleDriver, supervisor: Supervisor, n: Any, on_event: Any) -> None:
+    """Configure and activate one node; one that refuses (alive) fails the run. One that died is
+    the supervisor's: restarted (its new life starts itself) or failed, as any node that dies."""
+    why = driver.bring_up(n.name, lambda: n.returncode is None)
+    if why is None:
+        return
+    deadline = time.monotonic() + 3.0  # a refused configure ends its process with its own line
+    while n.returncode is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    if n.returncode is not None:
+        return
+    supervisor.failed.append(n.name)
+    supervisor.why[n.name] = why
+    if on_event:
+        on_event(why)
 
 
 def _watch(

@@ -313,8 +313,15 @@ class RunOptions:
     """``--secure``: the network's keys and which host each node runs as (None: local signer)."""
 
 
-def build_nodes(options: RunOptions, scenario: Scenario) -> list[NodeProcess]:
-    """Every node process of the graph, with the locator's baseline-file policy applied."""
+MANAGED = ["-p", "autostart:=false"]
+"""A first life waits to be configured and activated by the launcher (scourwatch.graph.lifecycle)."""
+SELF_STARTING = ["-p", "autostart:=true"]
+"""A restarted life comes up by itself (the graph is already running)."""
+
+
+def build_nodes(options: RunOptions, scenario: Scenario, managed: bool = True) -> list[NodeProcess]:
+    """Every node process of the graph, with the locator's baseline-file policy applied; each
+    ``managed`` (brought up by the launcher's transitions) unless told (a person's commands)."""
     commands = node_commands(
         options.scenario_path, scenario, options.params_file, options.stats_dir, options.extra_args,
         options.bag, options.replay, options.rate, options.foxglove, options.secure,
@@ -328,12 +335,13 @@ def build_nodes(options: RunOptions, scenario: Scenario) -> list[NodeProcess]:
         plan = transport_plan(options.secure, [name for name, _ in commands], options.domain_id)
         envs = write_profiles(options.secure, plan, options.log_dir / "tls")
     keep = _locator_baseline_files(options.params_file, options.log_dir)
+    life = (MANAGED, SELF_STARTING) if managed else ([], [])
     return [
         NodeProcess(
             name,
-            options.wrappers.get(name, []) + cmd + (keep[0] if name == "scour_locator" else []),
+            options.wrappers.get(name, []) + cmd + (keep[0] if name == "scour_locator" else []) + life[0],
             options.log_dir / f"{name}.log",
-            restart_args=keep[1] if name == "scour_locator" else [],
+            restart_args=(keep[1] if name == "scour_locator" else []) + life[1],
             env=envs.get(name, {}),
         )
         for name, cmd in commands
@@ -376,7 +384,7 @@ def by_hand_commands(options: RunOptions) -> list[tuple[str, list[str]]]:
     venv's PATH), consumers first: every producer waits for its readers anyway."""
     from scourwatch.graph.scenario import Scenario
 
-    processes = build_nodes(options, Scenario.from_yaml(options.scenario_path))
+    processes = build_nodes(options, Scenario.from_yaml(options.scenario_path), managed=False)
     names = {str(Path(sys.executable).parent / p): p for p in _PROGRAMS}
     out = []
     for proc in processes:

@@ -105,7 +105,7 @@ def _ask_where(nodes: list[NodeProcess], settle_s: float = 0.5) -> None:
 
 def stop_nodes(nodes: list[NodeProcess], grace_s: float = 12.0) -> None:
     """SIGINT, then SIGTERM, then SIGKILL. The grace covers a node's exit path: up to 5 s waiting
-    for its last messages to be acknowledged (``ScourNode.on_shutdown``; all 5 s when a reader has
+    for its last messages to be acknowledged (``ScourNode.goodbye``; all 5 s when a reader has
     crashed, as it stays matched until its lease ends), the interrupt's latency (≤ 0.5 s) and the
     teardown (measured 1.4–3.4 s for a sensor on 2 cores: 12 s leaves room on a slower machine).
     Each node keeps how long it took to go and what ended it (``stopped``), for the line that

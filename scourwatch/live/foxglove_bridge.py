@@ -50,6 +50,9 @@ def bridged_topics(sensors: tuple[str, ...] = contract.SENSORS) -> list[contract
 class FoxgloveBridge(ScourNode):
     def __init__(self) -> None:
         super().__init__("scour_foxglove")
+
+    def configure(self) -> None:
+        """Lifecycle configure: parameters read and checked, publishers and subscriptions opened."""
         v = params.declare(self, "scour_foxglove")
         import foxglove
 
@@ -132,9 +135,9 @@ class FoxgloveBridge(ScourNode):
                 if f:
                     self.spectra[s].log({"sensor_id": s, "frequency_hz": f, "amplitude": a})
 
-    def on_shutdown(self) -> None:
+    def goodbye(self) -> None:
         self.get_logger().info(f"{self.forwarded} messages forwarded to Foxglove")
-        super().on_shutdown()
+        super().goodbye()
         self.server.stop()
 
 
