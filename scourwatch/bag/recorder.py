@@ -24,6 +24,13 @@ from scourwatch.bag.rosbag2 import BagError, BagWriter, qos_dict
 from scourwatch.bag.schema import SchemaError, full_definition, type_hash
 
 SKIP = {"/rosout", "/parameter_events", *contract.unrecorded_topics()}
+SKIP_SUFFIXES = ("/transition_event",)
+"""Each lifecycle node's state changes: rcl publishes them, not the node, so they cannot be
+counted against what the nodes published (published = recorded); the nodes' logs say them."""
+
+
+def _skipped(topic: str) -> bool:
+    return topic in SKIP or topic.endswith(SKIP_SUFFIXES)
 
 
 class Recorder(ScourNode):
@@ -54,7 +61,7 @@ class Recorder(ScourNode):
         self.get_logger().info(f"recording to {folder}")
 
     def _subscribe(self, name: str, type_name: str, qos: contract.Qos | None) -> None:
-        if name in self.subs or name in SKIP:
+        if name in self.subs or _skipped(name):
             return
         try:
             msg_type = contract.message_type(type_name)
@@ -91,7 +98,7 @@ class Recorder(ScourNode):
 
     def _discover(self) -> None:
         for name, types in self.get_topic_names_and_types():
-            if name not in self.subs and name not in SKIP and types:
+            if name not in self.subs and not _skipped(name) and types:
                 self._subscribe(name, types[0], None)
 
     def _on_message(self, topic: str, data: bytes, info: dict[str, Any]) -> None:

@@ -73,7 +73,31 @@ def run_and_report(
     if result.interrupted:
         return run_status(result, log_dir)
     print(_done_line(scenario, result))
-    return run_status(result, log_dir)
+    status = run_status(result, log_dir)
+    short = _undecided(scenario, result)
+    if status == 0 and short:
+        print(f"scourwatch {command}: {short}", file=sys.stderr)
+        return 1
+    return status
+
+
+def _undecided(scenario: Any, result: RunResult) -> str:
+    """Real data too short to decide on: no usable window, or fewer than its baseline needs ("": it
+    decided)."""
+    if scenario.recording is None and scenario.imu is None:
+        return ""
+    st = result.stream_status
+    used = int(st.get("windows_used_M1", "0") or 0)
+    learnt = int(st.get("baseline_windows", "0") or 0)
+    what = "the recording" if scenario.recording is not None else "the drivers' data"
+    if used == 0 and learnt == 0:
+        return f"{what} gave no usable free-vibration window: nothing was decided"
+    if st.get("baseline") == "learning":
+        return (
+            f"{what} gave {learnt} usable window(s) and the baseline needs {scenario.baseline_passes}:"
+            " nothing was decided (a longer recording, fewer --baseline-windows, or --baseline FILE)"
+        )
+    return ""
 
 
 def _done_line(scenario: Any, result: RunResult) -> str:

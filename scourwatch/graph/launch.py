@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import os
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -70,7 +71,7 @@ def run_graph(options: RunOptions, on_alert: Any = None, on_event: Any = None) -
     result = RunResult()
     monitor = Monitor(result, on_alert, on_event, monitor_signers(options.secure))
     supervisor = Supervisor(nodes, env, options.max_restarts, options.backoff_s)
-    driver = LifecycleDriver(monitor.node)
+    driver = LifecycleDriver(monitor.node, monitor.spin)
 
     def ready(n: Any) -> None:  # the recorder listens before anyone talks
         if n.name == "scour_record":
@@ -79,10 +80,7 @@ def run_graph(options: RunOptions, on_alert: Any = None, on_event: Any = None) -
 
     try:
         supervisor.start(ready)
-        for name in order(n.name for n in nodes if n.name != "scour_record"):
-            _bring_up(driver, supervisor, next(n for n in nodes if n.name == name), on_event)
-            if supervisor.failed:
-                break
+        _bring_up_all(driver, supervisor, [n for n in nodes if n.name != "scour_record"], on_event)
         _watch(scenario, supervisor, monitor, result, timeout_s, on_event)
         if options.foxglove is not None and not result.timed_out and not supervisor.failed:
             _let_live_views_show(monitor)
@@ -100,12 +98,36 @@ def run_graph(options: RunOptions, on_alert: Any = None, on_event: Any = None) -
     return result
 
 
-def _bring_up(driver: LifecycleDriver, supervisor: Supervisor, n: Any, on_event: Any) -> None:
-    """Configure and activate one node; one that refuses (alive) fails the run. One that died is
-    the supervisor's: restarted (its new life starts itself) or failed, as any node that dies."""
-    why = driver.bring_up(n.name, lambda: n.returncode is None)
-    if why is None:
+def _bring_up_all(driver: LifecycleDriver, supervisor: Supervisor, nodes: list[Any], on_event: Any) -> None:
+    """Configure them all at once, then activate them in order, consumers first."""
+    by_name = {n.name: n for n in nodes}
+    failed = driver.configure_all({n.name: _alive(n) for n in nodes})
+    for name, why in failed.items():
+        _refused(supervisor, by_name[name], why, on_event)
+    if supervisor.failed:
         return
+    for name in order(n for n in by_name if n not in failed):
+        refused = driver.change(name, "activate", _alive(by_name[name]))
+        if refused is not None:
+            _refused(supervisor, by_name[name], refused, on_event)
+            if supervisor.failed:
+                return
+
+
+def _bring_up(driver: LifecycleDriver, supervisor: Supervisor, n: Any, on_event: Any) -> None:
+    """Configure and activate one node (the recorder, before anyone else starts)."""
+    why = driver.bring_up(n.name, _alive(n))
+    if why is not None:
+        _refused(supervisor, n, why, on_event)
+
+
+def _alive(n: Any) -> Callable[[], bool]:
+    return lambda: n.returncode is None
+
+
+def _refused(supervisor: Supervisor, n: Any, why: str, on_event: Any) -> None:
+    """A node that did not come up: one that refuses (alive) fails the run; one that died is the
+    supervisor's: restarted (its new life starts itself) or failed, as any node that dies."""
     deadline = time.monotonic() + 3.0  # a refused configure ends its process with its own line
     while n.returncode is None and time.monotonic() < deadline:
         time.sleep(0.05)

@@ -102,7 +102,7 @@ class Monitor:
                 self.result.decisions_pending = int(values.get("decisions_pending", "0") or 0)
                 if "stream_told_s" in values:
                     self.result.stream_status = {
-                        k: v for k, v in values.items() if k.startswith(("windows_", "stream_"))
+                        k: v for k, v in values.items() if k.startswith(("windows_", "stream_", "baseline"))
                     }
                     try:
                         told = float(values["stream_told_s"])

@@ -3,6 +3,8 @@
 import glob
 import json
 import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -248,11 +250,12 @@ def test_losing_s2_for_the_whole_scenario_still_alarms_on_m1_and_locates(tmp_pat
     assert "S2 offline" in log
 
 
-def test_a_simulator_whose_readers_never_all_appeared_is_started_again(tmp_path):
-    """The locator comes up only after the sim has given up waiting for its readers (8 s): the sim
-    exits EXIT_GRAPH_INCOMPLETE having published nothing, the launcher starts it again, and the
-    run then locates as any other (under TLS a link that never completes is renewed so)."""
-    from msgs_schema.contract import EXIT_GRAPH_INCOMPLETE
+def test_a_late_locator_holds_the_simulator_back_instead_of_making_it_give_up(tmp_path):
+    """The locator comes up 12 s late, longer than the sim would wait for its readers (8 s). Before
+    the managed start the sim gave up (EXIT_GRAPH_INCOMPLETE) and was started again; now the
+    launcher activates the sim only once the locator and the sensors are active, so it never has
+    to give up: no restart, every pass processed, the pier located."""
+    import re
 
     params = tmp_path / "params.yaml"
     params.write_text(
@@ -263,7 +266,47 @@ def test_a_simulator_whose_readers_never_all_appeared_is_started_again(tmp_path)
     r, alerts = run(tmp_path, "graph_short.yaml", "--params", str(params), "--wrap", late,
                     "--max-restarts", "3", timeout=300)  # fmt: skip
     assert r.returncode == 0, r.stdout + r.stderr
-    assert f"scour_sim exited with status {EXIT_GRAPH_INCOMPLETE}; restart 1/3" in r.stderr
+    assert "restart" not in r.stderr, r.stderr
     assert "3/3 passes processed" in r.stdout
     assert [(a["pass"], a["location"]) for a in alerts] == [(2, "pier")]
-    assert "graph incomplete: too few subscribers" in (tmp_path / "logs" / "scour_sim.log").read_text()
+
+    def activated(node: str) -> float:
+        text = (tmp_path / "logs" / f"{node}.log").read_text()
+        return float(re.search(r"\[INFO\] \[(\d+\.\d+)\] \[\w+\]: active", text)[1])
+
+    assert activated("scour_locator") < activated("scour_sim")
+
+
+def test_a_simulator_whose_readers_never_appear_exits_incomplete_and_is_started_again(tmp_path):
+    """Where a reader still never matches (a sim started by hand, or a TLS link that never
+    completes): the sim gives up after wait_for_subscribers_s having published nothing, exits
+    EXIT_GRAPH_INCOMPLETE, and the launcher's supervisor starts it again (a new life that starts
+    itself) rather than failing the run."""
+    from msgs_schema.contract import EXIT_GRAPH_INCOMPLETE
+    from scourwatch.graph.nodes import SELF_STARTING, NodeProcess
+    from scourwatch.graph.supervisor import Supervisor
+
+    e = {**env(), "ROS_DOMAIN_ID": domain()}
+    sim = subprocess.run(
+        [sys.executable, "-m", "scour_sim_node.node", "--ros-args", "-p",
+         f"scenario_file:={DATA / 'graph_short.yaml'}", "-p", "subscribers_per_raw_topic:=1",
+         "-p", "wait_for_subscribers_s:=3.0", "-p", f"stats_file:={tmp_path / 'sim.json'}"],
+        capture_output=True, text=True, timeout=120, env=e,
+    )  # fmt: skip
+    assert sim.returncode == EXIT_GRAPH_INCOMPLETE, sim.stdout + sim.stderr
+    assert "graph incomplete: too few subscribers" in sim.stderr
+    published = json.loads((tmp_path / "sim.json").read_text())["published"]
+    assert not any(n for t, n in published.items() if t.startswith("/bridge/raw/")), published
+    code = f"import sys; sys.exit({EXIT_GRAPH_INCOMPLETE} if '-p' not in sys.argv else 0)"
+    node = NodeProcess(
+        "scour_sim", [sys.executable, "-c", code], tmp_path / "sim.log", restart_args=SELF_STARTING
+    )
+    supervisor = Supervisor([node], e, max_restarts=3, backoff_s=0.05)
+    supervisor.start(lambda n: None)
+    deadline = time.monotonic() + 20
+    events: list[str] = []
+    while time.monotonic() < deadline and not (node.restarts and node.returncode == 0):
+        events += supervisor.poll()
+        time.sleep(0.05)
+    assert f"scour_sim exited with status {EXIT_GRAPH_INCOMPLETE}; restart 1/3 in 0.05 s" in events, events
+    assert node.returncode == 0 and not supervisor.failed  # its second life (autostart:=true) ran

@@ -188,3 +188,21 @@ def test_a_bad_driver_is_named_in_the_sensors_diagnostics_and_crashes_nothing(tm
         assert "Traceback" not in log
         assert "+2.00 % off the nominal 200 Hz" in log, log[-2000:]
         assert "goes back" in log and "repeats: sample dropped" in log, log[-2000:]
+
+
+def test_a_recording_with_no_usable_window_says_so(tmp_path: Path) -> None:
+    """30 s of quiet: no vehicle, no free vibration. locate decides nothing and says why (exit 1)."""
+    quiet = 1e-4 * np.random.default_rng(2932).standard_normal((6000, 4))
+    path = write_csv(tmp_path / "quiet.csv", np.arange(6000) / 200.0, quiet, NAMES)
+    bag = tmp_path / "bag"
+    imp = subprocess.run([*SCOURWATCH, "import", "csv", str(path), "--out", str(bag)],
+                         capture_output=True, text=True, timeout=300, env=env())  # fmt: skip
+    assert imp.returncode == 0, imp.stderr
+    r = subprocess.run(
+        [*SCOURWATCH, "locate", str(bag), "--log-dir", str(tmp_path / "logs"), "--domain-id", domain()],
+        capture_output=True, text=True, timeout=300, env=env(),
+    )  # fmt: skip
+    assert r.returncode == 1, r.stdout + r.stderr
+    assert r.stderr.strip().splitlines()[-1] == (
+        "scourwatch locate: the recording gave no usable free-vibration window: nothing was decided"
+    )

@@ -105,6 +105,6 @@ def test_entry_points_answer_help_and_refuse_bad_parameters_without_a_traceback(
     assert bad.returncode == 2
     assert bad.stderr.strip().splitlines() == [
         f"{PROGRAMS[kind]}: error: -p no_such: unknown parameter of {kind} (known: "
-        + ", ".join(sorted({*NODES[kind], "stats_file", "use_sim_time"}))
+        + ", ".join(sorted({*NODES[kind], "stats_file", "use_sim_time", "autostart"}))
         + ")"
     ]
