@@ -157,6 +157,28 @@ def _axle_field(raw: Any) -> AxleDetectorConfig | None:
         raise ConfigError(str(exc)) from None
 
 
+def _real_world(
+    data: Mapping[str, Any], base_dir: Path | None, keys: tuple[str, ...], kind: str
+) -> tuple[World, tuple[str, ...], int]:
+    """Real data's scenario (a recording, Imu drivers): only ``keys``; the world is the bridge
+    alone (no passes, nothing simulated); its sensors' names and the baseline's windows."""
+    other = sorted(set(data) - set(keys))
+    if other:
+        raise ConfigError(f"{other[0]}: {kind} takes only {', '.join(keys)} (its sensors are real)")
+    bridge_file, design = scenario_bridge(data.get("bridge"), base_dir)
+    world = World((), design=design, bridge_file=bridge_file)
+    baseline = int_field(data.get("baseline_windows", 20), "baseline_windows", minimum=2)
+    return world, tuple(s.name for s in world.sensors), baseline
+
+
+def _real_sensors(names: tuple[str, ...], rate_hz: float, where: str, why: str = "") -> dict[str, SensorSpec]:
+    """Real sensors at their data's rate (their noise, range and ADC are in the samples)."""
+    try:
+        return {s: SensorSpec(sample_rate_hz=rate_hz) for s in names}
+    except ValueError as exc:
+        raise ConfigError(f"{where}: {exc}{why}") from None
+
+
 @dataclass(frozen=True)
 class Scenario:
     """What ``scourwatch run`` plays through the graph."""
@@ -263,42 +285,16 @@ class Scenario:
 
     @classmethod
     def _of_recording(cls, data: Mapping[str, Any], base_dir: Path | None) -> Scenario:
-        other = sorted(set(data) - set(RECORDING_KEYS))
-        if other:
-            raise ConfigError(
-                f"{other[0]}: a recording scenario takes only {', '.join(RECORDING_KEYS)} (its world"
-                " and its sensors are the recording's)"
-            )
-        bridge_file, design = scenario_bridge(data.get("bridge"), base_dir)
-        world = World((), design=design, bridge_file=bridge_file)
-        names = tuple(s.name for s in world.sensors)
+        world, names, baseline = _real_world(data, base_dir, RECORDING_KEYS, "a recording scenario")
         run = recording_run(data["recording"], base_dir, names)
-        baseline = int_field(data.get("baseline_windows", 20), "baseline_windows", minimum=2)
-        try:
-            specs = {s: SensorSpec(sample_rate_hz=run.rate_hz) for s in names}
-        except ValueError as exc:
-            raise ConfigError(
-                f"recording: {run.bag}: {exc} (the sensors keep the recording's rate)"
-            ) from None
+        specs = _real_sensors(names, run.rate_hz, f"recording: {run.bag}", " (the sensors keep its rate)")
         return cls(world, {}, baseline, {}, specs, None, run)
 
     @classmethod
     def _of_imu(cls, data: Mapping[str, Any], base_dir: Path | None) -> Scenario:
-        other = sorted(set(data) - set(IMU_KEYS))
-        if other:
-            raise ConfigError(
-                f"{other[0]}: an imu scenario takes only {', '.join(IMU_KEYS)} (its sensors are real)"
-            )
-        bridge_file, design = scenario_bridge(data.get("bridge"), base_dir)
-        world = World((), design=design, bridge_file=bridge_file)
-        names = tuple(s.name for s in world.sensors)
+        world, names, baseline = _real_world(data, base_dir, IMU_KEYS, "an imu scenario")
         imu = imu_input(data["imu"])
-        baseline = int_field(data.get("baseline_windows", 20), "baseline_windows", minimum=2)
-        try:
-            specs = {s: SensorSpec(sample_rate_hz=imu.rate_hz) for s in names}
-        except ValueError as exc:
-            raise ConfigError(f"imu.rate_hz: {exc}") from None
-        return cls(world, {}, baseline, {}, specs, None, None, imu)
+        return cls(world, {}, baseline, {}, _real_sensors(names, imu.rate_hz, "imu.rate_hz"), None, None, imu)
 
     def to_dict(self) -> dict[str, Any]:
         if self.imu is not None:
