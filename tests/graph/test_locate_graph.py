@@ -171,7 +171,8 @@ def test_an_imu_driven_graph_gives_the_same_alert(
 @pytest.mark.field
 def test_a_bad_driver_is_named_in_the_sensors_diagnostics_and_crashes_nothing(tmp_path: Path) -> None:
     """A driver whose clock runs 2 % fast, with one stamp 0.1 s back and one repeated: every sensor
-    names each, keeps running, and the run ends cleanly when the driver stops."""
+    names each and keeps running; the run ends when the driver stops, saying that 30 s of quiet
+    gave no window to decide on (exit 1, that one line: no node failed)."""
     rate = 200.0
     accel = 1e-4 * np.random.default_rng(2931).standard_normal((round(30 * rate), 4))
     path = write_csv(tmp_path / "quiet.csv", np.arange(accel.shape[0]) / rate, accel, NAMES)
@@ -181,7 +182,10 @@ def test_a_bad_driver_is_named_in_the_sensors_diagnostics_and_crashes_nothing(tm
     assert imp.returncode == 0, imp.stderr
     flags = ["--speed", "2", "--drift", "0.02", "--back-at", "5", "--repeat-at", "10"]
     r, _, alerts = _imu_run(tmp_path, bag, flags, 5.0)
-    assert r.returncode == 0, r.stdout + r.stderr
+    assert r.returncode == 1, r.stdout + r.stderr
+    assert r.stderr.strip().splitlines() == [
+        "scourwatch run: the drivers' data gave no usable free-vibration window: nothing was decided"
+    ], r.stderr
     assert alerts == []
     for s in NAMES:
         log = (tmp_path / "imu_logs" / f"scour_sensor_{s}.log").read_text()
