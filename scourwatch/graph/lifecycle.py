@@ -12,6 +12,8 @@ from typing import Any
 
 BRING_UP_ORDER = ("scour_record", "scour_foxglove", "scour_locator", "scour_sensor_", "scour_axle")
 """Consumers first; whatever is not listed (the producers) comes last."""
+ASK_AGAIN_S = 2.0
+"""A transition not answered for this long: ask the node's state (and again, as long as needed)."""
 TRANSITION_TIMEOUT_S = 120.0
 """A node's services may take this long to appear (imports, the numba cache, an FE model)."""
 
@@ -33,6 +35,7 @@ class LifecycleDriver:
         self.node = node
         self._spin = spin
         self._clients: dict[str, Any] = {}
+        self._state_clients: dict[str, Any] = {}
 
     def _client(self, name: str) -> Any:
         from lifecycle_msgs.srv import ChangeState
@@ -51,11 +54,42 @@ class LifecycleDriver:
         request.transition.id = getattr(Transition, f"TRANSITION_{transition.upper()}")
         return request
 
+    def _state(self, name: str) -> Any:
+        """A GetState request to ``name`` (its future): asked again whenever an answer is late."""
+        from lifecycle_msgs.srv import GetState
+
+        client = self._state_clients.get(name)
+        if client is None:
+            client = self._state_clients[name] = self.node.create_client(GetState, f"/{name}/get_state")
+        return client.call_async(GetState.Request()) if client.service_is_ready() else None
+
+    def _reached(self, name: str, transition: str, asked: dict[str, Any]) -> bool:
+        """Whether ``name`` is already where ``transition`` leads. A service response can be lost
+        (rmw_fastrtps: "failed to send response (timeout)" when the client's reader has not matched
+        yet: a startup run waited 120 s for a configure the locator had done), so a late answer is
+        checked by asking the node's state, again every ASK_AGAIN_S, until one comes back."""
+        from lifecycle_msgs.msg import State
+
+        target = {"configure": State.PRIMARY_STATE_INACTIVE, "activate": State.PRIMARY_STATE_ACTIVE}.get(
+            transition
+        )
+        if target is None:
+            return False
+        future, since = asked.get(name, (None, 0.0))
+        if future is not None and future.done():
+            if future.result() is not None and future.result().current_state.id == target:
+                return True
+            future = None
+        if future is None and time.monotonic() - since >= ASK_AGAIN_S:
+            asked[name] = (self._state(name), time.monotonic())
+        return False
+
     def configure_all(self, alive: dict[str, Callable[[], bool]]) -> dict[str, str]:
         """Configure every node of ``alive`` (name → is its process running) at once; the ones
         that did not configure, with why (a node that died, refused, or never answered)."""
         futures: dict[str, Any] = {}
         failed: dict[str, str] = {}
+        asked: dict[str, Any] = {}
         pending = set(alive)
         deadline = time.monotonic() + TRANSITION_TIMEOUT_S
         while pending:
@@ -67,6 +101,9 @@ class LifecycleDriver:
                     futures[name] = self._client(name).call_async(self._request("configure"))
                     continue
                 elif future is None or not future.done():
+                    if future is not None and self._reached(name, "configure", asked):
+                        pending.discard(name)
+                        continue
                     if time.monotonic() < deadline:
                         continue
                     failed[name] = f"{name}: not configured within {TRANSITION_TIMEOUT_S:g} s"
@@ -88,7 +125,10 @@ class LifecycleDriver:
                 return f"{name}: no lifecycle service after {TRANSITION_TIMEOUT_S:g} s"
             self._spin(0.05)
         future = client.call_async(self._request(transition))
+        asked: dict[str, Any] = {}
         while not future.done():
+            if self._reached(name, transition, asked):
+                return None
             if not alive():
                 return f"{name} exited during its {transition}"
             if time.monotonic() > deadline:
