@@ -133,6 +133,11 @@ NODES: dict[str, dict[str, Param]] = {
             " per-pass departures",
         ),
         "wait_for_subscribers_s": Param(10.0, "…at most this long, s", 0.0),
+        "give_up_unmatched": Param(
+            False,
+            "exit 75 (graph incomplete) if the subscribers have not matched wait_for_subscribers_s"
+            " after activation, nothing published: the launcher starts it again (new links)",
+        ),
         "host_dir": Param(
             "",
             "--secure: this host's key directory (host.pem, host.key): announce the host on"

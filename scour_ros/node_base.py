@@ -51,6 +51,8 @@ class ScourNode(LifecycleNode):
         )
         self.autostart = bool(self.get_parameter("autostart").value)
         self.active = False
+        self.active_since: float | None = None
+        """When it was last activated (monotonic s; None: not yet)."""
         self.finished = False
         """The shutdown transition came: the process ends."""
         self.fatal: BaseException | None = None
@@ -90,6 +92,7 @@ class ScourNode(LifecycleNode):
 
     def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
         self.active = True
+        self.active_since = time.monotonic()
         held, self._paused = self._paused, []
         for pub, msg in held:
             self.publish(pub, msg)
@@ -144,7 +147,11 @@ class ScourNode(LifecycleNode):
         return len(infos) - views, views
 
     def wait_until_consumers_ready(
-        self, publishers: dict[str, Any], reported: Callable[[], set[str]], timeout_s: float
+        self,
+        publishers: dict[str, Any],
+        reported: Callable[[], set[str]],
+        timeout_s: float,
+        expected: dict[str, int] | None = None,
     ) -> list[str]:
         """Before a producer's first block: until each of its publishers has matched every graph
         reader discovery knows on its topic, and every ``READY_NODES`` consumer among them has
@@ -152,7 +159,9 @@ class ScourNode(LifecycleNode):
         matched. Discovery is pairwise: the sim seeing the locator says nothing of whether a
         sensor's writer has matched it, and a sensor holding its first blocks past the locator's
         patience left a pass decided without it (CI, replay of the sample bag). Spins the node
-        (the flow reports); at most ``timeout_s``; returns who was still not ready ([] = all)."""
+        (the flow reports); at most ``timeout_s``; returns who was still not ready ([] = all).
+        ``expected`` (topic → readers): fewer known readers is waiting too, so a consumer that gave
+        up and is being started again (its endpoints gone from discovery) is waited for."""
         from scour_ros.runtime import rclpy_spin_once
 
         deadline = time.monotonic() + timeout_s
@@ -163,6 +172,8 @@ class ScourNode(LifecycleNode):
                 readers = self.graph_readers(topic)
                 if pub.get_subscription_count() < readers:
                     waiting.append(f"{topic} ({pub.get_subscription_count()}/{readers} matched)")
+                elif readers < (expected or {}).get(topic, 0):
+                    waiting.append(f"{topic} ({readers}/{(expected or {})[topic]} readers)")
                 for info in self.get_subscriptions_info_by_topic(topic):
                     name = info.node_name
                     if name.startswith(READY_NODES) and name not in heard and name not in waiting:

@@ -10,7 +10,7 @@ import subprocess
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 import numpy as np
 
@@ -207,7 +207,17 @@ def spin_node(
                 pass
         bounded_teardown(lambda: _teardown(rclpy, node), code)
         faulthandler.cancel_dump_traceback_later()
-    return code
+    leave(code)
+
+
+def leave(code: int) -> NoReturn:
+    """End the node's process now that its work and teardown are done, without the interpreter's
+    finalization: a middleware object collected there hung a sensor's exit for ever (``--secure``
+    start-up runs: "Garbage-collecting", no Python frame, after its teardown had returned), and
+    the launcher counted a node that had done all its work as failed."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
 
 
 def _teardown(rclpy: Any, node: Any) -> None:

@@ -131,6 +131,7 @@ class ScourSimNode(ScourNode):
             {contract.raw(s).name: self.raw_pub[s] for s in self.sensors},
             lambda: {node for node, _ in self.gate.lives},
             left,
+            {contract.raw(s).name: self.n_raw for s in self.sensors},
         )
         if waiting:
             self.get_logger().warning(f"starting without {', '.join(waiting)} ready after {self.wait_s:g} s")

@@ -23,7 +23,7 @@ from bridge_model.bridge_file import sensor_names
 from msgs_schema import contract, identity, params
 from msgs_schema.samples import sample_problem
 from scour_ros.node_base import ScourNode
-from scour_ros.runtime import qos_profile, seconds_to_stamp, spin_node, stamp_to_seconds
+from scour_ros.runtime import GraphIncomplete, qos_profile, seconds_to_stamp, spin_node, stamp_to_seconds
 from sensor_nodes.axle import AxleCounter, AxleDetectorConfig, Crossing
 from sensor_nodes.departure import DepartureDetector
 from sensor_nodes.faults import FaultPlan, OutBlock, parse_faults
@@ -50,6 +50,7 @@ class SensorNode(ScourNode):
         self.plan: FaultPlan | None = None
         self.need_subscribers = v["subscribers"]
         self.wait_for_subscribers_s = v["wait_for_subscribers_s"]
+        self.give_up_unmatched = bool(v["give_up_unmatched"])
         self._held: list[tuple[Any, Any]] | None = [] if self.need_subscribers > 0 else None
         self._started = time.monotonic()
 
@@ -234,13 +235,24 @@ class SensorNode(ScourNode):
     def _announce_ready(self) -> None:
         """Until the first block: say on /bridge/flow, every 0.2 s, once the outputs are matched
         (the producer waits for it: ``ScourNode.wait_until_consumers_ready``). Repeated, because
-        the producer's flow reader may match this writer after the first saying."""
+        the producer's flow reader may match this writer after the first saying. With
+        ``give_up_unmatched`` (the launcher's runs) a sensor still unmatched that long after its
+        activation gives up (exit 75): the launcher starts it again, a new participant with new
+        links (under ``--secure`` on a port of its own), instead of it publishing into a link that
+        never completed (1 start in ~10 on one host over TLS)."""
         if self.received[self.sub.topic_name]:
             self._release_held()
             if self._held is None:
                 self._ready_timer.cancel()
         elif self._readers_matched():
             self.flow.report(self.received)
+        elif self.give_up_unmatched and self.active_since is not None:
+            waited = time.monotonic() - self.active_since
+            if waited >= self.wait_for_subscribers_s:  # every consumer was active before this node
+                raise GraphIncomplete(
+                    f"subscribers of {self.pub.topic_name} not all matched"
+                    f" {waited:.1f} s after activation (a link that never completed); nothing published"
+                )
 
     def on_block(self, msg: Any) -> None:
         self.took_block(self.sub.topic_name)

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from scour_ros.runtime import localhost_defaults
-from scourwatch.graph.lifecycle import LifecycleDriver, order
+from scourwatch.graph.lifecycle import LINK_WAIT_S, LifecycleDriver, order
 from scourwatch.graph.monitor import Monitor, RunResult
 from scourwatch.graph.nodes import RunOptions, build_nodes
 from scourwatch.graph.scenario import Scenario
@@ -24,6 +24,7 @@ from scourwatch.security.placement import (
     MONITOR,
     monitor_signers,
     participant_env,
+    renew_profile,
 )
 
 TIMEOUT_BASE_S = 120.0
@@ -70,7 +71,12 @@ def run_graph(options: RunOptions, on_alert: Any = None, on_event: Any = None) -
     timeout_s = options.timeout_s if options.timeout_s is not None else default_timeout_s(scenario)
     result = RunResult()
     monitor = Monitor(result, on_alert, on_event, monitor_signers(options.secure))
-    supervisor = Supervisor(nodes, env, options.max_restarts, options.backoff_s)
+    tls = options.log_dir / "tls"
+    secure = options.secure
+    supervisor = Supervisor(
+        nodes, env, options.max_restarts, options.backoff_s,
+        None if secure is None else (lambda n: renew_profile(secure, tls, n.name)),
+    )  # fmt: skip
     driver = LifecycleDriver(monitor.node, monitor.spin)
 
     def ready(n: Any) -> None:  # the recorder listens before anyone talks
@@ -101,7 +107,13 @@ def run_graph(options: RunOptions, on_alert: Any = None, on_event: Any = None) -
 def _bring_up_all(driver: LifecycleDriver, supervisor: Supervisor, nodes: list[Any], on_event: Any) -> None:
     """Configure them all at once, then activate them in order, consumers first."""
     by_name = {n.name: n for n in nodes}
-    failed = driver.configure_all({n.name: _alive(n) for n in nodes})
+
+    def renew(name: str) -> None:  # under --secure on a port of its own: see renew_profile
+        if on_event:
+            on_event(f"{name}: not seen by the launcher {LINK_WAIT_S:g} s after its start; started again")
+        supervisor.renew(by_name[name])
+
+    failed = driver.configure_all({n.name: _alive(n) for n in nodes}, renew)
     for name, why in failed.items():
         _refused(supervisor, by_name[name], why, on_event)
     if supervisor.failed:

@@ -16,6 +16,10 @@ ASK_AGAIN_S = 2.0
 """A transition not answered for this long: ask the node's state (and again, as long as needed)."""
 TRANSITION_TIMEOUT_S = 120.0
 """A node's services may take this long to appear (imports, the numba cache, an FE model)."""
+LINK_WAIT_S = 45.0
+"""A node alive this long whose services were never seen: its link to the launcher is renewed."""
+RENEWALS = 2
+"""At most this many renewals of one node before its bring-up fails."""
 
 
 def order(names: Iterable[str]) -> list[str]:
@@ -84,27 +88,40 @@ class LifecycleDriver:
             asked[name] = (self._state(name), time.monotonic())
         return False
 
-    def configure_all(self, alive: dict[str, Callable[[], bool]]) -> dict[str, str]:
+    def configure_all(
+        self, alive: dict[str, Callable[[], bool]], renew: Callable[[str], None] | None = None
+    ) -> dict[str, str]:
         """Configure every node of ``alive`` (name → is its process running) at once; the ones
-        that did not configure, with why (a node that died, refused, or never answered)."""
+        that did not configure, with why (a node that died, refused, or never answered).
+
+        A node whose services the launcher has not seen ``LINK_WAIT_S`` after its start, its
+        process alive, is renewed by ``renew`` (stopped and started again, still managed) up to
+        ``RENEWALS`` times: under ``--secure`` a TLS link between two participants sometimes never
+        completes (Fast DDS 2.14 TCP, about 1 start in 20), and a new participant opens new links."""
         futures: dict[str, Any] = {}
         failed: dict[str, str] = {}
         asked: dict[str, Any] = {}
+        since = dict.fromkeys(alive, time.monotonic())
+        renewals = dict.fromkeys(alive, 0)
         pending = set(alive)
-        deadline = time.monotonic() + TRANSITION_TIMEOUT_S
         while pending:
             for name in sorted(pending):
-                future = futures.get(name)
+                future, waited = futures.get(name), time.monotonic() - since[name]
                 if not alive[name]():
                     failed[name] = f"{name} exited before it was configured"
                 elif future is None and self._client(name).service_is_ready():
                     futures[name] = self._client(name).call_async(self._request("configure"))
                     continue
-                elif future is None or not future.done():
-                    if future is not None and self._reached(name, "configure", asked):
+                elif future is None:
+                    why = self._unseen(name, waited, renew, renewals, since)
+                    if why is None:
+                        continue
+                    failed[name] = why
+                elif not future.done():
+                    if self._reached(name, "configure", asked):
                         pending.discard(name)
                         continue
-                    if time.monotonic() < deadline:
+                    if waited < TRANSITION_TIMEOUT_S:
                         continue
                     failed[name] = f"{name}: not configured within {TRANSITION_TIMEOUT_S:g} s"
                 elif not future.result().success:
@@ -112,6 +129,23 @@ class LifecycleDriver:
                 pending.discard(name)
             self._spin(0.02)
         return failed
+
+    @staticmethod
+    def _unseen(
+        name: str, waited: float, renew: Callable[[str], None] | None, renewals: dict[str, int],
+        since: dict[str, float],
+    ) -> str | None:  # fmt: skip
+        """A node whose services have not appeared after ``waited`` s: renewed when due (None),
+        still in time (None), or why it failed."""
+        if renew is not None and waited >= LINK_WAIT_S and renewals[name] < RENEWALS:
+            renewals[name] += 1
+            renew(name)
+            since[name] = time.monotonic()
+            return None
+        if waited < TRANSITION_TIMEOUT_S:
+            return None
+        starts = "started once" if renewals[name] == 0 else f"started {renewals[name] + 1} times"
+        return f"{name}: its lifecycle services never appeared ({waited:.0f} s, {starts})"
 
     def change(self, name: str, transition: str, alive: Callable[[], bool]) -> str | None:
         """``transition`` ("configure", "activate", "deactivate", "shutdown") of node ``name``;

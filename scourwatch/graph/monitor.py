@@ -120,9 +120,17 @@ class Monitor:
             self.result.first_block_wall = time.monotonic()
 
     def spin(self, seconds: float) -> None:
+        """Handle what has arrived; an interrupt (rclpy's SIGINT handler shuts the context down,
+        even in the middle of a turn: RCLError "context is not valid") ends the run as one."""
         import rclpy
+        from rclpy.executors import ExternalShutdownException
 
-        rclpy.spin_once(self.node, timeout_sec=seconds)
+        try:
+            rclpy.spin_once(self.node, timeout_sec=seconds)
+        except Exception as exc:
+            if rclpy.ok():
+                raise
+            raise ExternalShutdownException() from exc
 
     def wait_for_recorder(self, n: NodeProcess, t0: float, limit_s: float = 60.0) -> None:
         """The recorder listens before anyone talks: wait for its subscriptions."""

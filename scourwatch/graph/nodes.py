@@ -317,6 +317,8 @@ MANAGED = ["-p", "autostart:=false"]
 """A first life waits to be configured and activated by the launcher (scourwatch.graph.lifecycle)."""
 SELF_STARTING = ["-p", "autostart:=true"]
 """A restarted life comes up by itself (the graph is already running)."""
+SUPERVISED_SENSOR = ["-p", "give_up_unmatched:=true"]
+"""A sensor of a launcher's run gives up when its readers never match: the launcher restarts it."""
 
 
 def build_nodes(options: RunOptions, scenario: Scenario, managed: bool = True) -> list[NodeProcess]:
@@ -336,10 +338,18 @@ def build_nodes(options: RunOptions, scenario: Scenario, managed: bool = True) -
         envs = write_profiles(options.secure, plan, options.log_dir / "tls")
     keep = _locator_baseline_files(options.params_file, options.log_dir)
     life = (MANAGED, SELF_STARTING) if managed else ([], [])
+
+    def supervised(name: str) -> list[str]:
+        return SUPERVISED_SENSOR if managed and name.startswith("scour_sensor_") else []
+
     return [
         NodeProcess(
             name,
-            options.wrappers.get(name, []) + cmd + (keep[0] if name == "scour_locator" else []) + life[0],
+            options.wrappers.get(name, [])
+            + cmd
+            + (keep[0] if name == "scour_locator" else [])
+            + life[0]
+            + supervised(name),
             options.log_dir / f"{name}.log",
             restart_args=(keep[1] if name == "scour_locator" else []) + life[1],
             env=envs.get(name, {}),

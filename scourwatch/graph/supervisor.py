@@ -6,6 +6,7 @@ import os
 import signal
 import subprocess
 import time
+from collections.abc import Callable
 from typing import Any
 
 from msgs_schema.contract import EXIT_GRAPH_INCOMPLETE
@@ -19,8 +20,14 @@ class Supervisor:
     never all appeared (it published nothing: ``EXIT_GRAPH_INCOMPLETE``); anything else failing
     fails the run."""
 
-    def __init__(self, nodes: list[NodeProcess], env: dict[str, str], max_restarts: int, backoff_s: float):
+    def __init__(
+        self, nodes: list[NodeProcess], env: dict[str, str], max_restarts: int, backoff_s: float,
+        before_restart: Callable[[NodeProcess], None] | None = None,
+    ):  # fmt: skip
+        """``before_restart(node)``: called before a node is started again (``--secure``: moves it
+        to a port of its own, ``placement.renew_profile``)."""
         self.nodes, self.env = nodes, env
+        self.before_restart = before_restart
         self.max_restarts, self.backoff_s = max_restarts, backoff_s
         self.failed: list[str] = []
         self.why: dict[str, str] = {}
@@ -43,7 +50,7 @@ class Supervisor:
             rc = n.returncode
             if n.restart_at is not None and now >= n.restart_at:
                 n.restart_at = None
-                n.start(self.env)
+                self._start_again(n)
             elif rc is not None and rc != 0 and n.restart_at is None and n.name not in self.failed:
                 again = n.restartable or (n.name == "scour_sim" and rc == EXIT_GRAPH_INCOMPLETE)
                 if again and n.restarts < self.max_restarts:
@@ -61,6 +68,18 @@ class Supervisor:
                 else:
                     self._fail(n)
         return events
+
+    def renew(self, n: NodeProcess) -> None:
+        """Stop ``n`` and start it again as the same first life (it never came up, so it published
+        nothing: the new participant only renews its links)."""
+        stop_nodes([n])
+        n.stopped = ""
+        self._start_again(n)
+
+    def _start_again(self, n: NodeProcess) -> None:
+        if self.before_restart is not None:
+            self.before_restart(n)
+        n.start(self.env)
 
     def _fail(self, n: NodeProcess) -> None:
         self.failed.append(n.name)

@@ -208,50 +208,88 @@ def write_profiles(placement: Placement, plan: list[Slot], out_dir: Path) -> dic
         path = out_dir / f"{slot.name}.xml"
         path.write_text(xml)
         envs[slot.name] = participant_env(path)
-    (out_dir / "plan.json").write_text(
-        json.dumps(
-            [
-                {
-                    "name": s.name,
-                    "host": s.host,
-                    "address": s.address,
-                    "port": s.port,
-                    "domain_id": s.domain_id,
-                    "participant_id": s.participant_id,
-                }
-                for s in plan
-            ],
-            indent=1,
+    write_plan(plan, out_dir / "plan.json")
+    return envs
+
+
+def write_plan(plan: list[Slot], path: Path) -> None:
+    """``plan.json``: who listens where (``read_plan`` reads it; joiners take a free port)."""
+    fields = ("name", "host", "address", "port", "domain_id", "participant_id")
+    path.write_text(json.dumps([{k: getattr(s, k) for k in fields} for s in plan], indent=1))
+
+
+def read_plan(path: Path) -> list[Slot]:
+    """The slots of a run's ``plan.json``; ValueError naming the file when it is not one."""
+    try:
+        return [
+            Slot(str(s["name"]), str(s["host"]), str(s["address"]), int(s["port"]), int(s["domain_id"]),
+                 int(s["participant_id"]))
+            for s in json.loads(path.read_text())
+        ]  # fmt: skip
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise ValueError(f"--plan {path}: not a run's plan.json ({exc!r})") from None
+
+
+def free_port(plan: list[Slot], highest: bool = False) -> int:
+    """The lowest (or ``highest``) port above the plan's first ``len(plan)`` (its ranks) that no
+    participant of it takes: a joiner's, or a renewed participant's."""
+    base = base_port(plan[0].domain_id)
+    ports = range(base + len(plan), base + PORTS_PER_DOMAIN)
+    ports = ports[::-1] if highest else ports
+    used = {s.port for s in plan}
+    free = next((p for p in ports if p not in used), None)
+    if free is None:
+        raise ValueError(f"--secure: no free port left in domain {plan[0].domain_id}'s {PORTS_PER_DOMAIN}")
+    return free
+
+
+def renew_profile(placement: Placement, tls_dir: Path, name: str) -> None:
+    """Move participant ``name`` to a port of its domain no one has used, its profile listing every
+    other participant as a peer (those after it list its old port), and update ``plan.json``.
+    Its next process opens links from scratch: a Fast DDS 2.14 TLS link that never completed was
+    not mended by a new process on the same port (a sensor started three times, unseen each time)."""
+    from scourwatch.security.tls_profile import tls_profile
+
+    plan = read_plan(tls_dir / "plan.json")
+    old = next(s for s in plan if s.name == name)
+    port = free_port(plan, highest=True)
+    new = Slot(old.name, old.host, old.address, port, old.domain_id, port - base_port(old.domain_id))
+    plan = [new if s.name == name else s for s in plan]
+    (tls_dir / f"{name}.xml").write_text(
+        tls_profile(
+            placement.host_dir(name),
+            new.port,
+            [s.peer() for s in plan if s.name != name],
+            interfaces=(new.address,),
+            domain_id=new.domain_id,
+            participant_id=new.participant_id,
         )
     )
-    return envs
+    write_plan(plan, tls_dir / "plan.json")
 
 
 def joiner_env(host_dir: Path, plan_file: Path, port: int | None = None) -> dict[str, str]:
     """What a user's own rclpy process (``echo``, a subscriber) needs to join a ``--secure`` run
     as a participant of ``host_dir``'s host: a TLS profile listing every participant of the run's
-    ``plan.json`` as a peer, on ``port`` (default: the one after the plan's last), and the
+    ``plan.json`` as a peer, on ``port`` (default: the lowest the plan leaves free), and the
     network's trusted signers."""
     from scourwatch.security.tls_profile import tls_profile
 
     try:
-        plan = json.loads(Path(plan_file).read_text())
-        slots = [
-            Slot(str(s["name"]), str(s["host"]), str(s["address"]), int(s["port"]), int(s["domain_id"]),
-                 int(s["participant_id"]))
-            for s in plan
-        ]  # fmt: skip
+        slots = read_plan(Path(plan_file))
         domain_id = slots[0].domain_id
-    except (OSError, ValueError, KeyError, TypeError, IndexError) as exc:
-        raise ValueError(f"--plan {plan_file}: not a run's plan.json ({exc!r})") from None
+    except IndexError:
+        raise ValueError(f"--plan {plan_file}: not a run's plan.json (no participant)") from None
     if not (host_dir / "host.pem").exists():
         raise ValueError(f"--secure: {host_dir} is not a host directory (scourwatch keys issue)")
-    port = port if port is not None else max(s.port for s in slots) + 1
+    used = {s.port for s in slots}
+    port = port if port is not None else free_port(slots)
     participant_id = port - base_port(domain_id)
-    if not len(slots) <= participant_id < PORTS_PER_DOMAIN:
+    if not len(slots) <= participant_id < PORTS_PER_DOMAIN or port in used:
         raise ValueError(
             f"--port {port}: a joiner of domain {domain_id} takes a port in"
             f" {base_port(domain_id) + len(slots)}–{base_port(domain_id) + PORTS_PER_DOMAIN - 1}"
+            " that no participant of the run uses"
         )
     profile = Path(plan_file).parent / f"join_{port}.xml"
     profile.write_text(

@@ -310,3 +310,34 @@ def test_a_simulator_whose_readers_never_appear_exits_incomplete_and_is_started_
         time.sleep(0.05)
     assert f"scour_sim exited with status {EXIT_GRAPH_INCOMPLETE}; restart 1/3 in 0.05 s" in events, events
     assert node.returncode == 0 and not supervisor.failed  # its second life (autostart:=true) ran
+
+
+def test_a_sensor_whose_readers_never_match_gives_up_having_published_nothing(tmp_path):
+    """A sensor of a launcher's run (``give_up_unmatched``, set by ``scourwatch run``) whose
+    readers have not matched ``wait_for_subscribers_s`` after its activation — here no locator or
+    recorder exists; in a run, a DDS link that never completed — exits 75 with one line, having
+    published nothing, for the supervisor to start it again (new links; ``--secure``: a new port).
+    Without the parameter (a sensor started by hand) it keeps waiting, as before."""
+    from msgs_schema.contract import EXIT_GRAPH_INCOMPLETE
+
+    e = {**env(), "ROS_DOMAIN_ID": domain()}
+    cmd = [sys.executable, "-m", "sensor_nodes.node", "--ros-args", "-p", "sensor_id:=S1",
+           "-p", "subscribers:=2", "-p", "wait_for_subscribers_s:=2.0",
+           "-p", f"stats_file:={tmp_path / 's1.json'}"]  # fmt: skip
+    t0 = time.monotonic()
+    r = subprocess.run(
+        [*cmd, "-p", "give_up_unmatched:=true"], capture_output=True, text=True, timeout=120, env=e
+    )
+    assert r.returncode == EXIT_GRAPH_INCOMPLETE, r.stdout + r.stderr
+    line = "scour_sensor_S1: graph incomplete: subscribers of /bridge/sensor/S1 not all matched"
+    assert any(s.startswith(line) for s in r.stderr.splitlines()), r.stderr
+    assert time.monotonic() - t0 < 60
+    published = json.loads((tmp_path / "s1.json").read_text())["published"]
+    assert not any(n for t, n in published.items() if t.startswith("/bridge/sensor/")), published
+    by_hand = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=e)
+    try:
+        time.sleep(8.0)  # four times its wait
+        assert by_hand.poll() is None, by_hand.communicate()[0]
+    finally:
+        by_hand.terminate()
+        by_hand.wait(timeout=30)

@@ -152,3 +152,42 @@ def test_scourwatch_run_brings_every_node_up_consumers_first(tmp_path: Path) -> 
     assert len(sensors) == 4 and {"scour_locator", "scour_sim"} <= set(active), active
     assert active["scour_locator"] < min(active[s] for s in sensors) <= max(active[s] for s in sensors)
     assert max(active[s] for s in sensors) < active["scour_sim"], active
+
+
+def test_a_node_the_launcher_cannot_see_is_started_again_on_a_port_of_its_own(tmp_path: Path) -> None:
+    """``--secure``: a sensor whose first participant never reaches the launcher (here its profile
+    lists no peer, so nothing of the run but those that list it ever meets it; in the field, a TLS
+    link that never completed) is stopped and started again, still managed, on a port no one has
+    used, listing every participant: the run then processes every pass and locates the pier."""
+    import json
+
+    from scourwatch.graph.lifecycle import LINK_WAIT_S
+    from scourwatch.security.placement import PORTS_PER_DOMAIN, base_port
+    from tests.support.graph import run
+
+    net = tmp_path / "net"
+    for cmd in (["init", str(net)], ["issue", str(net), "hub"]):
+        subprocess.run([sys.executable, "-m", "scourwatch", "keys", *cmd], check=True, capture_output=True)
+    mark, alone = tmp_path / "first_life_done", tmp_path / "no_peers.xml"
+    wrapper = tmp_path / "no_peers_first.sh"
+    wrapper.write_text(
+        "#!/bin/sh\n"
+        f'if [ ! -e "{mark}" ]; then touch "{mark}"\n'
+        f'  sed "s#<initialPeersList>.*</initialPeersList>##" "$FASTRTPS_DEFAULT_PROFILES_FILE" > "{alone}"\n'
+        f'  FASTRTPS_DEFAULT_PROFILES_FILE="{alone}" exec "$@"\nfi\nexec "$@"\n'
+    )
+    wrapper.chmod(0o755)
+    params = Path(__file__).parents[1] / "data" / "params_short.yaml"
+    r, alerts = run(tmp_path, "graph_short.yaml", "--params", str(params), "--secure", str(net),
+                    "--wrap", f"scour_sensor_S2={wrapper}", timeout=400)  # fmt: skip
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "<initialPeersList>" in (tmp_path / "logs" / "tls" / "scour_locator.xml").read_text()
+    assert "<initialPeersList>" not in alone.read_text()  # the first life really listed no one
+    said = f"scour_sensor_S2: not seen by the launcher {LINK_WAIT_S:g} s after its start; started again"
+    assert r.stderr.count(said) == 1, r.stderr
+    assert "3/3 passes processed" in r.stdout, r.stdout
+    assert [(a["pass"], a["location"]) for a in alerts] == [(2, "pier")]
+    plan = {s["name"]: s for s in json.loads((tmp_path / "logs" / "tls" / "plan.json").read_text())}
+    s2 = plan["scour_sensor_S2"]
+    assert s2["port"] == base_port(s2["domain_id"]) + PORTS_PER_DOMAIN - 1, s2
+    assert "active" in (tmp_path / "logs" / "scour_sensor_S2.log").read_text()
