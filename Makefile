@@ -38,8 +38,8 @@ test-traffic: install
 	$(PY) -m pytest -q -m traffic tests/graph/test_traffic_graph.py
 
 # Start-up without races: the graph started 30 times plainly and 20 times --secure (≈ 17 min);
-# .ci/run runs the plain 30 (≈ 10 min): the secure half still meets a Fast DDS TCP pair that never
-# matches about once in 20 starts (tests/graph/test_startup.py).
+# .ci/run runs the plain 30 (≈ 10 min); the secure half (≈ 7 min, where a Fast DDS TCP pair that
+# never matches is mended by a new participant on a new port: tests/graph/test_startup.py) is not.
 test-startup: install
 	$(PY) -m pytest -q -m startup tests/graph/test_startup.py
 test-startup-plain: install

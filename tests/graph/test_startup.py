@@ -7,10 +7,13 @@ No retry: a start that fails is a failure. Causes found and fixed: under ``--sec
 listed without its discovery port was tried at participant ids 0–3 only (``tls_profile``), so a
 participant that drew a higher id was never found (the sim waited 60 s for S1 in 1 of 12 starts);
 and a sensor whose last block arrived while its readers were still unmatched held it for ever
-(``sensor_nodes.node._release_held``, now also on a timer). Still open under ``--secure``: with the
-ids fixed, a pair of participants sometimes never matches over Fast DDS 2.14.5's TCP transport (1
-start in 20, and 1 in the next: the recorder and S1; the launcher's monitor and the locator), so
-the secure half is not in .ci/run.
+(``sensor_nodes.node._release_held``, now also on a timer). Under ``--secure`` a pair of
+participants sometimes never matches over Fast DDS 2.14.5's TCP transport (about 1 start in 10 on
+2 cores: the launcher and a sensor, a sensor and the recorder, the sim and a sensor's reader), and
+a new process on the same port met the same broken link (a sensor three lives in a row, the sim
+twice): so the graph mends it by a new participant on a port no one used (the launcher renews a
+node it cannot see; a sensor whose readers never match gives up and is restarted;
+``placement.renew_profile``). The secure half (about 7 min) is not in .ci/run.
 """
 
 from __future__ import annotations

@@ -202,7 +202,11 @@ def test_revoking_a_sensor_hosts_certificate_takes_it_offline_and_the_rest_decid
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=e,
         )  # fmt: skip
 
-    joiner = when_logged(logs / "scour_locator.log", "listening to", join)
+    # The echo joins as soon as the run's plan is written (its closing bracket: complete), as a user
+    # starting it beside the run would: at the locator's "listening to" (the cue before the managed
+    # bring-up) it came up 12 s after, when the run had already ended (`scourwatch env` + echo's
+    # imports took ~12 s on 2 cores while the graph started; the alert came 12 s after the cue).
+    joiner = when_logged(logs / "tls" / "plan.json", "\n]", join)
     on = [x for k in range(1, 5) for x in ("--on", f"scour_sensor_S{k}=s{k}")]
     r = subprocess.run(
         [*SCOURWATCH, "run", "--scenario", str(SCENARIO), "--params", str(PARAMS), "--domain-id", d,
