@@ -164,6 +164,7 @@ class ScourNode(LifecycleNode):
         up and is being started again (its endpoints gone from discovery) is waited for."""
         from scour_ros.runtime import rclpy_spin_once
 
+        expected = expected or {}
         deadline = time.monotonic() + timeout_s
         while True:
             waiting: list[str] = []
@@ -172,8 +173,8 @@ class ScourNode(LifecycleNode):
                 readers = self.graph_readers(topic)
                 if pub.get_subscription_count() < readers:
                     waiting.append(f"{topic} ({pub.get_subscription_count()}/{readers} matched)")
-                elif readers < (expected or {}).get(topic, 0):
-                    waiting.append(f"{topic} ({readers}/{(expected or {})[topic]} readers)")
+                elif readers < expected.get(topic, 0):
+                    waiting.append(f"{topic} ({readers}/{expected[topic]} readers)")
                 for info in self.get_subscriptions_info_by_topic(topic):
                     name = info.node_name
                     if name.startswith(READY_NODES) and name not in heard and name not in waiting:

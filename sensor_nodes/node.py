@@ -239,7 +239,8 @@ class SensorNode(ScourNode):
         ``give_up_unmatched`` (the launcher's runs) a sensor still unmatched that long after its
         activation gives up (exit 75): the launcher starts it again, a new participant with new
         links (under ``--secure`` on a port of its own), instead of it publishing into a link that
-        never completed (1 start in ~10 on one host over TLS)."""
+        never completed (over TLS on one host: once in 20 starts, its link to the recorder or the
+        locator)."""
         if self.received[self.sub.topic_name]:
             self._release_held()
             if self._held is None:

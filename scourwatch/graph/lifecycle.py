@@ -97,7 +97,8 @@ class LifecycleDriver:
         A node whose services the launcher has not seen ``LINK_WAIT_S`` after its start, its
         process alive, is renewed by ``renew`` (stopped and started again, still managed) up to
         ``RENEWALS`` times: under ``--secure`` a TLS link between two participants sometimes never
-        completes (Fast DDS 2.14 TCP, about 1 start in 20), and a new participant opens new links."""
+        completes (Fast DDS 2.14 TCP: in 4 of 20 starts on one host, the launcher's link to the sim or a
+        sensor), and a new participant on a new port opens new links (``placement.renew_profile``)."""
         futures: dict[str, Any] = {}
         failed: dict[str, str] = {}
         asked: dict[str, Any] = {}
