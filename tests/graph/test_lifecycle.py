@@ -188,6 +188,8 @@ def test_a_node_the_launcher_cannot_see_is_started_again_on_a_port_of_its_own(tm
     assert "3/3 passes processed" in r.stdout, r.stdout
     assert [(a["pass"], a["location"]) for a in alerts] == [(2, "pier")]
     plan = {s["name"]: s for s in json.loads((tmp_path / "logs" / "tls" / "plan.json").read_text())}
-    s2 = plan["scour_sensor_S2"]
-    assert s2["port"] == base_port(s2["domain_id"]) + PORTS_PER_DOMAIN - 1, s2
+    s2, base = plan["scour_sensor_S2"], base_port(plan["scour_sensor_S2"]["domain_id"])
+    # a port no rank of the plan had (another node renewed in the same run takes another such port)
+    assert base + len(plan) <= s2["port"] < base + PORTS_PER_DOMAIN, plan
+    assert s2["participant_id"] == s2["port"] - base and len({s["port"] for s in plan.values()}) == len(plan)
     assert "active" in (tmp_path / "logs" / "scour_sensor_S2.log").read_text()
