@@ -22,8 +22,9 @@ $(STAMP): pyproject.toml
 	@rm -f $(VENV)/.installed-*
 	@touch $@
 
+# --durations: the slowest tests named in every run's log, to see where make test's time goes.
 test: install
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q --durations=30
 
 # Issue 7's multi-host tests: network namespaces joined by an impairing relay (root, /dev/net/tun).
 test-net: install
@@ -37,9 +38,9 @@ test-load: install
 test-traffic: install
 	$(PY) -m pytest -q -m traffic tests/graph/test_traffic_graph.py
 
-# Start-up without races: the graph started 30 times plainly and 20 times --secure (≈ 17 min);
-# .ci/run runs the plain 30 (≈ 10 min); the secure half (≈ 7 min, where a Fast DDS TCP pair that
-# never matches is mended by a new participant on a new port: tests/graph/test_startup.py) is not.
+# Start-up without races: the graph started 30 times plainly (≈ 8.5 min) and 20 times --secure
+# (≈ 10.5 min, where a Fast DDS TCP pair that never matches is mended by a new participant on a new
+# port: tests/graph/test_startup.py); .ci/run runs both. test-startup-plain: the plain 30 alone.
 test-startup: install
 	$(PY) -m pytest -q -m startup tests/graph/test_startup.py
 test-startup-plain: install

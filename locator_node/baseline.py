@@ -19,8 +19,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import scipy.stats
-
 
 def _physical(frequency_hz: float) -> bool:
     """A structural frequency (1 µHz–1 MHz): outside it a σ bounded relative to f could square to
@@ -194,4 +192,6 @@ def threshold(false_alarm_rate: float, n_tests: int, dof: int, persist: int = 1)
         raise ValueError("n_tests, dof and persist must be ≥ 1")
     per_window = false_alarm_rate ** (1.0 / persist)
     per_test = 1.0 - (1.0 - per_window) ** (1.0 / n_tests)
+    import scipy.stats  # here, not at the top: `scourwatch`'s parser reads this package's names
+
     return float(-scipy.stats.t.ppf(per_test, dof))

@@ -40,6 +40,9 @@ from bridge_model.config import (
 )
 from scour_sim_node.thermometer import ThermometerSpec, read
 
+SHIPPED = ("mild", "continental")
+"""The sites in the repository's ``sites/`` (``sites/NAME.yaml``): the campaign study's."""
+
 REQUIRED = (
     "mean_c",
     "annual_amplitude_c",

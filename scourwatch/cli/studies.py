@@ -368,7 +368,7 @@ def add_campaign(sub: Any) -> None:
 
 
 def add_campaigns(sub: Any) -> None:
-    from scourwatch.studies.campaign_study import SITES
+    from scour_sim_node.site import SHIPPED as SITES
 
     p = sub.add_parser(
         "campaigns", help="the campaign study: healthy years and scour events on fresh seeds, report.md"

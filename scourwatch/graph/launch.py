@@ -80,8 +80,8 @@ def run_graph(options: RunOptions, on_alert: Any = None, on_event: Any = None) -
     driver = LifecycleDriver(monitor.node, monitor.spin)
 
     def ready(n: Any) -> None:  # the recorder listens before anyone talks
-        if n.name == "scour_record":
-            _bring_up(driver, supervisor, n, on_event)
+        if n.name == "scour_record":  # alone, renewed like the rest when the launcher cannot see it
+            _bring_up_all(driver, supervisor, [n], on_event)
         monitor.wait_for_recorder(n, supervisor.t0)
 
     try:
@@ -124,13 +124,6 @@ def _bring_up_all(driver: LifecycleDriver, supervisor: Supervisor, nodes: list[A
             _refused(supervisor, by_name[name], refused, on_event)
             if supervisor.failed:
                 return
-
-
-def _bring_up(driver: LifecycleDriver, supervisor: Supervisor, n: Any, on_event: Any) -> None:
-    """Configure and activate one node (the recorder, before anyone else starts)."""
-    why = driver.bring_up(n.name, _alive(n))
-    if why is not None:
-        _refused(supervisor, n, why, on_event)
 
 
 def _alive(n: Any) -> Callable[[], bool]:

@@ -170,7 +170,3 @@ class LifecycleDriver:
                 return f"{name}: its {transition} did not answer within {TRANSITION_TIMEOUT_S:g} s"
             self._spin(0.05)
         return None if future.result().success else f"{name}: {transition} refused"
-
-    def bring_up(self, name: str, alive: Callable[[], bool]) -> str | None:
-        """Configure, then activate ``name``."""
-        return self.change(name, "configure", alive) or self.change(name, "activate", alive)

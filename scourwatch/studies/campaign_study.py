@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from scour_sim_node.site import SiteConfig
+from scour_sim_node.site import SHIPPED, SiteConfig
 from scourwatch.studies import parallel
 from scourwatch.studies.campaign import CampaignConfig, ScourEvent, run_campaign
 from scourwatch.studies.campaign_results import results_json
@@ -30,7 +30,7 @@ from scourwatch.studies.provenance import code_version
 from scourwatch.studies.stats import clopper_pearson
 
 ROOT = Path(__file__).resolve().parents[2]
-SITES = ("mild", "continental")
+SITES = SHIPPED
 SEASONS = {
     # start day of year, campaign days, event start (campaign day), windows a day
     "summer": (150.0, 55, 35.0, 4),

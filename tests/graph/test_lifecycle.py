@@ -154,11 +154,16 @@ def test_scourwatch_run_brings_every_node_up_consumers_first(tmp_path: Path) -> 
     assert max(active[s] for s in sensors) < active["scour_sim"], active
 
 
-def test_a_node_the_launcher_cannot_see_is_started_again_on_a_port_of_its_own(tmp_path: Path) -> None:
-    """``--secure``: a sensor whose first participant never reaches the launcher (here its profile
+@pytest.mark.parametrize("node", ["scour_sensor_S2", "scour_record"])
+def test_a_node_the_launcher_cannot_see_is_started_again_on_a_port_of_its_own(
+    tmp_path: Path, node: str
+) -> None:
+    """``--secure``: a node whose first participant never reaches the launcher (here its profile
     lists no peer, so nothing of the run but those that list it ever meets it; in the field, a TLS
     link that never completed) is stopped and started again, still managed, on a port no one has
-    used, listing every participant: the run then processes every pass and locates the pier."""
+    used, listing every participant: the run then processes every pass and locates the pier. The
+    recorder is brought up alone before anyone else starts (it listens first), and renewed the same
+    way (it once waited its 120 s and failed the run)."""
     import json
 
     from scourwatch.graph.lifecycle import LINK_WAIT_S
@@ -179,17 +184,18 @@ def test_a_node_the_launcher_cannot_see_is_started_again_on_a_port_of_its_own(tm
     wrapper.chmod(0o755)
     params = Path(__file__).parents[1] / "data" / "params_short.yaml"
     r, alerts = run(tmp_path, "graph_short.yaml", "--params", str(params), "--secure", str(net),
-                    "--wrap", f"scour_sensor_S2={wrapper}", timeout=400)  # fmt: skip
+                    "--wrap", f"{node}={wrapper}", timeout=400)  # fmt: skip
     assert r.returncode == 0, r.stdout + r.stderr
     assert "<initialPeersList>" in (tmp_path / "logs" / "tls" / "scour_locator.xml").read_text()
     assert "<initialPeersList>" not in alone.read_text()  # the first life really listed no one
-    said = f"scour_sensor_S2: not seen by the launcher {LINK_WAIT_S:g} s after its start; started again"
+    said = f"{node}: not seen by the launcher {LINK_WAIT_S:g} s after its start; started again"
     assert r.stderr.count(said) == 1, r.stderr
     assert "3/3 passes processed" in r.stdout, r.stdout
     assert [(a["pass"], a["location"]) for a in alerts] == [(2, "pier")]
     plan = {s["name"]: s for s in json.loads((tmp_path / "logs" / "tls" / "plan.json").read_text())}
-    s2, base = plan["scour_sensor_S2"], base_port(plan["scour_sensor_S2"]["domain_id"])
+    renewed, base = plan[node], base_port(plan[node]["domain_id"])
     # a port no rank of the plan had (another node renewed in the same run takes another such port)
-    assert base + len(plan) <= s2["port"] < base + PORTS_PER_DOMAIN, plan
-    assert s2["participant_id"] == s2["port"] - base and len({s["port"] for s in plan.values()}) == len(plan)
-    assert "active" in (tmp_path / "logs" / "scour_sensor_S2.log").read_text()
+    assert base + len(plan) <= renewed["port"] < base + PORTS_PER_DOMAIN, plan
+    assert renewed["participant_id"] == renewed["port"] - base
+    assert len({s["port"] for s in plan.values()}) == len(plan)
+    assert "active" in (tmp_path / "logs" / f"{node}.log").read_text()

@@ -1,7 +1,7 @@
-"""Start-up without races: the whole graph started on a short scenario 30 times plainly (make
-test-startup-plain, run by .ci/run) and 20 times with ``--secure`` on one host (make test-startup:
-both); every start processes every pass, and every sensor's output reaches the bag as whole as its
-input came (nothing lost while discovery settles).
+"""Start-up without races: the whole graph started on a short scenario 30 times plainly and 20
+times with ``--secure`` on one host (make test-startup, run by .ci/run); every start processes
+every pass, and every sensor's output reaches the bag as whole as its input came (nothing lost
+while discovery settles).
 
 No retry: a start that fails is a failure. Causes found and fixed: under ``--secure`` a TCP peer
 listed without its discovery port was tried at participant ids 0–3 only (``tls_profile``), so a
@@ -13,7 +13,7 @@ participants sometimes never matches over Fast DDS 2.14.5's TCP transport (about
 a new process on the same port met the same broken link (a sensor three lives in a row, the sim
 twice): so the graph mends it by a new participant on a port no one used (the launcher renews a
 node it cannot see; a sensor whose readers never match gives up and is restarted;
-``placement.renew_profile``). The secure half (about 7 min) is not in .ci/run.
+``placement.renew_profile``).
 """
 
 from __future__ import annotations
