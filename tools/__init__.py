@@ -1,1 +1,2 @@
-"""Developer tools (not part of the product): README generation from artefacts, bridge trials."""
+"""Developer tools (not part of the product): README generation from artefacts, bridge trials, the
+depth σ's scale read from tuning studies."""

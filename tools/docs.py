@@ -339,7 +339,24 @@ def render(text: str, names: tuple[str, ...] = tuple(TABLES)) -> str:
     return text
 
 
+FOXGLOVE_LAYOUT = DOCS / "foxglove_layout.json"
+
+
+def generated_files() -> dict[Path, str]:
+    """Whole files generated from the code: the paper's bridge's Foxglove layout."""
+    from locator_node.bridge_plan import paper_plan
+    from scourwatch.live.layout import layout_text
+
+    return {FOXGLOVE_LAYOUT: layout_text(paper_plan())}
+
+
 def main() -> int:
+    for path, text in generated_files().items():
+        if not path.exists() or path.read_text(encoding="utf-8") != text:
+            path.write_text(text, encoding="utf-8")
+            print(f"{path}: rewritten")
+        else:
+            print(f"{path}: up to date")
     for page, names in PAGES.items():
         text = page.read_text()
         new = render(text, names)

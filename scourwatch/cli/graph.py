@@ -60,6 +60,8 @@ def run_and_report(
     print(
         f"scourwatch {command}: {_what(scenario)}, domain {options.domain_id}, logs in {log_dir}", flush=True
     )
+    if options.foxglove is not None:
+        print(write_live_layout(scenario, options.foxglove, Path(log_dir)), flush=True)
     try:
         result = run_graph(
             options, on_alert=lambda a: print(a.text(), flush=True), on_event=event_printer(command)
@@ -79,6 +81,22 @@ def run_and_report(
         print(f"scourwatch {command}: {short}", file=sys.stderr)
         return 1
     return status
+
+
+def write_live_layout(scenario: Any, at: tuple[str, int], log_dir: Path) -> str:
+    """Write the run's bridge's Foxglove layout into the log directory; where to connect."""
+    from bridge_model.bridge_file import PAPER_FILE, load_bridge
+    from locator_node.bridge_plan import plan_for
+    from scourwatch.live.layout import write_layout
+
+    try:
+        plan = plan_for(load_bridge(scenario.bridge_file or PAPER_FILE))
+        path = write_layout(plan, log_dir / "foxglove_layout.json")
+    except ValueError as exc:
+        raise UsageError(f"--foxglove: {exc}") from None
+    except OSError as exc:
+        raise UsageError(f"--foxglove: cannot write the layout into {log_dir}: {exc.strerror}") from None
+    return f"Foxglove: open ws://{at[0]}:{at[1]} (Foxglove WebSocket), then Import layout {path}"
 
 
 def _undecided(scenario: Any, result: RunResult) -> str:

@@ -1,4 +1,4 @@
-"""``echo``, ``topics`` and ``env``: looking at a running graph from your own shell."""
+"""``echo``, ``topics``, ``env`` and ``layout``: looking at a running graph from your own shell."""
 
 from __future__ import annotations
 
@@ -86,6 +86,27 @@ def cmd_env(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_layout(args: argparse.Namespace) -> int:
+    """Write (or print) the Foxglove layout of a bridge's live view."""
+    from bridge_model.bridge_file import PAPER_FILE, load_bridge
+    from locator_node.bridge_plan import plan_for
+    from scourwatch.live.layout import layout_text, write_layout
+
+    try:
+        plan = plan_for(load_bridge(Path(args.bridge) if args.bridge else PAPER_FILE))
+    except ValueError as exc:
+        raise UsageError(f"layout: {exc}") from None
+    if args.out is None:
+        print(layout_text(plan), end="")
+        return 0
+    try:
+        write_layout(plan, Path(args.out))
+    except OSError as exc:
+        raise UsageError(f"--out {args.out}: cannot write: {exc.strerror}") from None
+    print(f"wrote {args.out}: in Foxglove, Import layout", file=sys.stderr)
+    return 0
+
+
 def add_ros_tools(sub: Any) -> None:
     p = sub.add_parser(
         "echo", help="print a topic's messages as YAML (the contract's QoS), like ros2 topic echo"
@@ -116,3 +137,9 @@ def add_ros_tools(sub: Any) -> None:
         "--port", type=int, metavar="N", help="--secure: your TCP port (default: after the plan's)"
     )
     p.set_defaults(func=cmd_env)
+    p = sub.add_parser(
+        "layout", help="the Foxglove layout of a bridge's live view (its sensors and local modes)"
+    )
+    p.add_argument("--bridge", metavar="FILE", help="a bridge file with sensors (default: the paper's)")
+    p.add_argument("--out", "-o", metavar="FILE", help="write it here (default: print it)")
+    p.set_defaults(func=cmd_layout)

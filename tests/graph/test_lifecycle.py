@@ -163,7 +163,7 @@ def test_a_node_the_launcher_cannot_see_is_started_again_on_a_port_of_its_own(
     link that never completed) is stopped and started again, still managed, on a port no one has
     used, listing every participant: the run then processes every pass and locates the pier. The
     recorder is brought up alone before anyone else starts (it listens first), and renewed the same
-    way (it once waited its 120 s and failed the run)."""
+    way (its lone bring-up used to wait 120 s for services it would never see, then fail the run)."""
     import json
 
     from scourwatch.graph.lifecycle import LINK_WAIT_S

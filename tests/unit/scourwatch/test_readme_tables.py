@@ -14,6 +14,13 @@ def test_every_generated_block_is_its_sources():
         assert render(text, names) == text, f"{page.name} drifted: run python -m tools.docs"
 
 
+def test_every_generated_file_is_its_sources():
+    from tools.docs import generated_files
+
+    for path, text in generated_files().items():
+        assert path.read_text(encoding="utf-8") == text, f"{path.name} drifted: run python -m tools.docs"
+
+
 def test_the_readme_is_a_manual_its_links_resolve_and_it_names_no_issue():
     text = README.read_text()
     assert len(text.splitlines()) <= 400
