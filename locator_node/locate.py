@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 import re
+from copy import deepcopy
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -27,6 +28,7 @@ from locator_node.bridge_plan import DECISION_MODES, BridgePlan, paper_plan
 from locator_node.bridge_plan import PLAN as PLAN  # re-exported: the paper's plan, where it always was
 from locator_node.bridge_plan import TrackedMode as TrackedMode
 from locator_node.compensate import Compensation, Conditions
+from locator_node.confirm import AlarmRun, claim
 from locator_node.depth import Inversion, Observation, ShiftModel, invert
 from locator_node.identify import ModalEstimate, fft_peak, free_decay_mode
 from locator_node.shaped import JointFit, joint_fit, shaped_mode
@@ -201,6 +203,8 @@ class Locator:
         """A shift model handed in (tests): used as it is, never updated."""
         self._shift_models: list[ShiftModel] | None = None if shift_model is None else [shift_model]
         self._alarm_run = 0
+        self._run = AlarmRun()
+        """The located claims of the current alarm run (``locator_node.confirm``)."""
         self.windows_learnt = max((self.baseline.count(m.sensor, m.mode) for m in plan), default=0)
         """Healthy windows taught so far (a mode missing from some of them does not prolong learning)."""
         self.learnt_hz: dict[str, float] | None = dict(learnt_hz) if learnt_hz else None
@@ -336,6 +340,7 @@ class Locator:
     def reset_persistence(self) -> None:
         """Forget the run of alarming windows (the study's passes are independent bridges in time)."""
         self._alarm_run = 0
+        self._run.reset()
 
     def warm(self) -> None:
         """Each support's shift-versus-depth curves in every candidate model (a few seconds of
@@ -456,9 +461,24 @@ class Locator:
         # (the Student-t threshold at n − 1 dof charged ≈ 2000 per support at 3 baseline passes).
         penalty = self.support_penalty()
         self._alarm_run = self._alarm_run + 1 if result.alarm else 0
-        if self._alarm_run >= self.config.persist and self.config.locate:
+        if self._alarm_run == 0:
+            self._run.reset()
+        if not self.config.locate:
+            return result
+        if self._alarm_run >= self.config.persist:
             self._locate(result, obs, penalty)
+            self._run.add(claim(result), self.config.persist)
+            self._run.confirm(result, self.bridge.titles, self._m1_text(result))
+        elif self._alarm_run:  # no alert yet: what this window alone says, for the run's confirmation
+            probe, run = deepcopy(result), self._alarm_run
+            self._locate(probe, obs, penalty)
+            self._alarm_run = run  # a window no state explains still counts in the alarm's run
+            self._run.add(claim(probe), self.config.persist)
         return result
+
+    @staticmethod
+    def _m1_text(result: WindowResult) -> str:
+        return f"M1 {result.shifts_percent['M1']:+.2f} %" if "M1" in result.shifts_percent else "M1"
 
     def _scored(
         self,
@@ -599,7 +619,7 @@ class Locator:
     ) -> None:
         """Name the inversion's supports, or say why the location is undetermined: a support whose
         local mode was not seen, or a runner-up too close to the best set."""
-        m1 = f"M1 {result.shifts_percent['M1']:+.2f} %" if "M1" in result.shifts_percent else "M1"
+        m1 = self._m1_text(result)
         result.runner_up, result.log10_odds = list(inv.runner_up), inv.log10_odds
         local, titles = self.bridge.local_mode, self.bridge.titles
         blind = [s for s in self.bridge.supports if local[s] not in observed]

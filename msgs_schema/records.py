@@ -154,6 +154,9 @@ class Alert:
             if s in self.depths_m
         )
         unit = "window" if self.windows_per_hour else "pass"
+        if self.location == "undetermined" and len(self.candidates) == 1:  # locator_node.confirm
+            named = set_title(self.candidates[0])
+            return f"ALERT {unit} {self.pass_id}: scour, location not confirmed ({named}?) — {shifts}"
         if self.location == "undetermined":
             between = " or ".join(set_title(c) for c in self.candidates)
             return f"ALERT {unit} {self.pass_id}: scour, location undetermined between {between} — {shifts}"

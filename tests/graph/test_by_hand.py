@@ -185,6 +185,9 @@ def test_foxglove_sees_every_topic_and_receives_the_alert_live(tmp_path):
     )
     assert "alert_cdr" in got, {k: v for k, v in got.items() if k != "advertised"}
     same_alerts([Alert.from_msg(deserialize_message(got["alert_cdr"], ScourAlert))], want[:1])
+    # The run left its bridge's layout (the paper's) beside its logs: the committed one.
+    layout = tmp_path / "logs" / "foxglove_layout.json"
+    assert layout.read_text() == (Path(__file__).parents[2] / "docs" / "foxglove_layout.json").read_text()
 
 
 def test_the_graph_started_by_hand_gives_the_alert_scourwatch_run_recorded(tmp_path):
