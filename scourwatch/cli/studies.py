@@ -377,8 +377,8 @@ def add_campaigns(sub: Any) -> None:
     p.add_argument(
         "--runs", type=Path, default=Path("out/campaigns"), help="one JSON per campaign (a rerun resumes)"
     )
-    p.add_argument("--healthy-seeds", type=int, nargs="*", default=[4201, 4202, 4203])
-    p.add_argument("--event-seeds", type=int, nargs="*", default=list(range(4301, 4311)))
+    p.add_argument("--healthy-seeds", type=int, nargs="*", default=[4401, 4402, 4403])
+    p.add_argument("--event-seeds", type=int, nargs="*", default=list(range(4501, 4511)))
     p.add_argument(
         "--seed-role", choices=("tuning", "report", "test"), default="report", help="for the seed ledger"
     )
