@@ -184,7 +184,7 @@ def test_a_node_the_launcher_cannot_see_is_started_again_on_a_port_of_its_own(
     wrapper.chmod(0o755)
     params = Path(__file__).parents[1] / "data" / "params_short.yaml"
     r, alerts = run(tmp_path, "graph_short.yaml", "--params", str(params), "--secure", str(net),
-                    "--wrap", f"{node}={wrapper}", timeout=400)  # fmt: skip
+                    "--wrap", f"{node}={wrapper}", "--bag", str(tmp_path / "bag"), timeout=400)  # fmt: skip
     assert r.returncode == 0, r.stdout + r.stderr
     assert "<initialPeersList>" in (tmp_path / "logs" / "tls" / "scour_locator.xml").read_text()
     assert "<initialPeersList>" not in alone.read_text()  # the first life really listed no one
