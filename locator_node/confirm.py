@@ -13,15 +13,24 @@ unconfirmed name. ``persist`` 1 (a pass's own alarm) is unchanged.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 from msgs_schema.records import set_title
 
-if TYPE_CHECKING:
-    from locator_node.locate import WindowResult
+
+class Located(Protocol):
+    """What of a window's result (``locate.WindowResult``) the confirmation reads and rewrites."""
+
+    supports: list[str]
+    candidates: list[list[str]]
+    undetermined: str
+    depths_m: dict[str, float]
+    depth_sigma_m: dict[str, float]
+    depth_sigma_parts_m: dict[str, tuple[float, float]]
+    confidence: float
 
 
-def claim(result: WindowResult) -> list[list[str]]:
+def claim(result: Located) -> list[list[str]]:
     """What one located window says: its named set, or the sets it was undetermined between."""
     return [list(result.supports)] if result.supports else [list(c) for c in result.candidates]
 
@@ -38,7 +47,7 @@ class AlarmRun:
     def add(self, said: list[list[str]], persist: int) -> None:
         self.claims = [*self.claims, said][-persist:]
 
-    def confirm(self, result: WindowResult, titles: dict[str, str], m1: str) -> None:
+    def confirm(self, result: Located, titles: dict[str, str], m1: str) -> None:
         """Leave ``result`` naming its set if every window of the run named it; else make its
         location undetermined between the sets the run's windows said (best-known first)."""
         if not result.supports or all(c == [list(result.supports)] for c in self.claims):
