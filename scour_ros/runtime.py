@@ -113,6 +113,17 @@ def _interrupt(signum: int, frame: Any) -> None:
     raise KeyboardInterrupt
 
 
+def _unraisable(hook: Any) -> None:
+    """An interrupt raised where Python cannot pass it on (a C callback: numba's JIT notifying its
+    cache as the sim's kernel loaded at the first pass) is printed and dropped by Python, and the
+    node ran on to the end of its scenario (CI: SIGINT 8 s into a run, the launcher waited 13.9 s).
+    It is kept pending instead, for the next publish or executor turn (≤ SPIN_SLICE_S) to raise."""
+    if hook.exc_type is KeyboardInterrupt:
+        _Interrupts.pending = True
+        return
+    sys.__unraisablehook__(hook)
+
+
 class publishing:
     """A publish and its count as one step: an interrupt waits until both are done."""
 
@@ -171,6 +182,7 @@ def spin_node(
     rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
     signal.signal(signal.SIGINT, _interrupt)
     signal.signal(signal.SIGTERM, _interrupt)
+    sys.unraisablehook = _unraisable
     faulthandler.register(signal.SIGUSR1, all_threads=True)  # the launcher's "where are you?"
     node = None
     code = 0
@@ -199,6 +211,7 @@ def spin_node(
     finally:
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second signal must not cut the goodbye short
         signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        _Interrupts.pending = False  # the node is ending: nothing left to interrupt
         faulthandler.dump_traceback_later(EXIT_DUMP_S)
         if node is not None:
             try:

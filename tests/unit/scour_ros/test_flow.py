@@ -200,3 +200,30 @@ def test_an_interrupt_outlives_an_exception_that_a_caller_catches():
         with runtime.publishing():
             pass  # the next step out raises it
     assert not runtime._Interrupts.pending and runtime._Interrupts.held == 0
+
+
+def test_an_interrupt_raised_inside_a_c_callback_is_kept_for_the_next_turn(monkeypatch):
+    """CI: SIGINT landed while numba's JIT called back into Python (its cache notify as the sim's
+    kernel loaded at the first pass); Python printed 'Exception ignored on calling ctypes callback
+    function' and dropped it, and the sim played its whole scenario. The node's unraisable hook
+    keeps it pending: the next turn raises it, and nothing is printed."""
+    import ctypes
+    import io
+
+    from scour_ros import runtime
+
+    def callback() -> None:
+        runtime._interrupt(2, None)  # not held: raised at once, inside the C call
+
+    err = io.StringIO()
+    monkeypatch.setattr(sys, "stderr", err)
+    monkeypatch.setattr(sys, "unraisablehook", runtime._unraisable)
+    ctypes.CFUNCTYPE(None)(callback)()  # Python cannot raise out of a ctypes callback
+    assert runtime._Interrupts.pending and err.getvalue() == ""
+    with pytest.raises(KeyboardInterrupt):
+        with runtime.publishing():
+            pass  # the next publish or executor turn
+    assert not runtime._Interrupts.pending
+    monkeypatch.setattr(sys, "unraisablehook", runtime._unraisable)
+    ctypes.CFUNCTYPE(None)(lambda: 1 / 0)()  # any other exception: reported as before
+    assert "ZeroDivisionError" in err.getvalue() and not runtime._Interrupts.pending
