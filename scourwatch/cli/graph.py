@@ -85,12 +85,10 @@ def run_and_report(
 
 def write_live_layout(scenario: Any, at: tuple[str, int], log_dir: Path) -> str:
     """Write the run's bridge's Foxglove layout into the log directory; where to connect."""
-    from bridge_model.bridge_file import PAPER_FILE, load_bridge
-    from locator_node.bridge_plan import plan_for
-    from scourwatch.live.layout import write_layout
+    from scourwatch.live.layout import plan_of, write_layout
 
     try:
-        plan = plan_for(load_bridge(scenario.bridge_file or PAPER_FILE))
+        plan = plan_of(scenario.bridge_file)
         path = write_layout(plan, log_dir / "foxglove_layout.json")
     except ValueError as exc:
         raise UsageError(f"--foxglove: {exc}") from None

@@ -88,12 +88,10 @@ def cmd_env(args: argparse.Namespace) -> int:
 
 def cmd_layout(args: argparse.Namespace) -> int:
     """Write (or print) the Foxglove layout of a bridge's live view."""
-    from bridge_model.bridge_file import PAPER_FILE, load_bridge
-    from locator_node.bridge_plan import plan_for
-    from scourwatch.live.layout import layout_text, write_layout
+    from scourwatch.live.layout import layout_text, plan_of, write_layout
 
     try:
-        plan = plan_for(load_bridge(Path(args.bridge) if args.bridge else PAPER_FILE))
+        plan = plan_of(args.bridge)
     except ValueError as exc:
         raise UsageError(f"layout: {exc}") from None
     if args.out is None:

@@ -138,6 +138,15 @@ def foxglove_layout(plan: BridgePlan) -> dict[str, Any]:
     }
 
 
+def plan_of(bridge_file: str | Path | None) -> BridgePlan:
+    """The locator's plan of a bridge file (None: the paper's); ValueError for a bridge without
+    sensors, the bridge file's own error for a bad file."""
+    from bridge_model.bridge_file import PAPER_FILE, load_bridge
+    from locator_node.bridge_plan import plan_for
+
+    return plan_for(load_bridge(bridge_file or PAPER_FILE))
+
+
 def layout_text(plan: BridgePlan) -> str:
     """The layout as the file Foxglove imports (indented, UTF-8, a final newline)."""
     return json.dumps(foxglove_layout(plan), indent=2, ensure_ascii=False) + "\n"
